@@ -1,0 +1,254 @@
+"""The 2D ANCF beam element (Silva & Bueno 2024, Sec. 3).
+
+Element coordinates (Eq. 5): ``e = [r_A, r_A', r_B, r_B']`` with ``r`` the position and
+``r'`` the slope ``dr/ds`` of the centre line, eight numbers in all. Every matrix of the
+element is a 4x4 scalar matrix times the 2x2 identity (Eqs. 4, 9, 13, 15); the kernels below
+exploit that structure and work on the x and y components separately.
+
+Two elastic-force models are implemented, both as numba kernels that return the force and its
+analytic Jacobian (the tangent ``df/de``):
+
+``paper``
+    Eq. 16: ``f = -(K_l(e) + K_t) e`` with the constant axial strain ``eps_bar`` of the chord
+    (Eq. 13) and the constant bending stiffness (Eq. 15). Not the gradient of an energy.
+``exact``
+    The geometrically exact ANCF cable: axial strain ``eps = |r'| - 1`` and curvature
+    ``kappa = (r' x r'') / |r'|^3`` at Gauss points, strain energy Eq. 10 integrated
+    numerically; the force is minus its exact gradient, the tangent minus its exact Hessian.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+# --- shape functions (Eq. 4) -------------------------------------------------------------
+
+
+@njit(cache=True)
+def shape_functions(xi: float, l: float) -> np.ndarray:
+    """Scalar shape functions ``s1..s4`` of Eq. 4 at ``xi = s / l``."""
+    out = np.empty(4)
+    out[0] = 1.0 - 3.0 * xi**2 + 2.0 * xi**3
+    out[1] = l * (xi - 2.0 * xi**2 + xi**3)
+    out[2] = 3.0 * xi**2 - 2.0 * xi**3
+    out[3] = l * (xi**3 - xi**2)
+    return out
+
+
+@njit(cache=True)
+def shape_derivatives(xi: float, l: float) -> tuple[np.ndarray, np.ndarray]:
+    """First and second derivatives of ``s1..s4`` with respect to arc length ``s``."""
+    d1 = np.empty(4)
+    d2 = np.empty(4)
+    d1[0] = (-6.0 * xi + 6.0 * xi**2) / l
+    d1[1] = 1.0 - 4.0 * xi + 3.0 * xi**2
+    d1[2] = (6.0 * xi - 6.0 * xi**2) / l
+    d1[3] = 3.0 * xi**2 - 2.0 * xi
+    d2[0] = (-6.0 + 12.0 * xi) / l**2
+    d2[1] = (-4.0 + 6.0 * xi) / l
+    d2[2] = (6.0 - 12.0 * xi) / l**2
+    d2[3] = (6.0 * xi - 2.0) / l
+    return d1, d2
+
+
+# --- constant element matrices (Eqs. 9, 13, 15), as the 4x4 scalar factors --------------
+
+
+def mass_factor(l: float, rho_a: float) -> np.ndarray:
+    """Eq. 9: the consistent mass matrix, ``M = mass_factor kron I2``, ``m = rho A l``."""
+    m = rho_a * l
+    return (m / 420.0) * np.array(
+        [
+            [156.0, 22.0 * l, 54.0, -13.0 * l],
+            [22.0 * l, 4.0 * l**2, 13.0 * l, -3.0 * l**2],
+            [54.0, 13.0 * l, 156.0, -22.0 * l],
+            [-13.0 * l, -3.0 * l**2, -22.0 * l, 4.0 * l**2],
+        ]
+    )
+
+
+def bending_factor(l: float, ei: float) -> np.ndarray:
+    """Eq. 15: the bending stiffness, ``K_t = bending_factor kron I2``."""
+    return (ei / l**3) * np.array(
+        [
+            [12.0, 6.0 * l, -12.0, 6.0 * l],
+            [6.0 * l, 4.0 * l**2, -6.0 * l, 2.0 * l**2],
+            [-12.0, -6.0 * l, 12.0, -6.0 * l],
+            [6.0 * l, 2.0 * l**2, -6.0 * l, 4.0 * l**2],
+        ]
+    )
+
+
+def axial_factor(l: float) -> np.ndarray:
+    """Eq. 13 without its prefactor: ``K_l(e) = (EA / l) eps_bar(e) axial_factor kron I2``."""
+    return np.array(
+        [
+            [6.0 / 5.0, l / 10.0, -6.0 / 5.0, l / 10.0],
+            [l / 10.0, 2.0 * l**2 / 15.0, -l / 10.0, -(l**2) / 30.0],
+            [-6.0 / 5.0, -l / 10.0, 6.0 / 5.0, -l / 10.0],
+            [l / 10.0, -(l**2) / 30.0, -l / 10.0, 2.0 * l**2 / 15.0],
+        ]
+    )
+
+
+def kron2(factor: np.ndarray) -> np.ndarray:
+    """The 8x8 element matrix ``factor kron I2`` in the coordinate order of Eq. 5."""
+    return np.kron(factor, np.eye(2))
+
+
+def gauss_legendre(n: int) -> tuple[np.ndarray, np.ndarray]:
+    """Gauss-Legendre points and weights on [0, 1]."""
+    x, w = np.polynomial.legendre.leggauss(n)
+    return 0.5 * (x + 1.0), 0.5 * w
+
+
+# --- elastic force models ---------------------------------------------------------------
+
+PAPER = 0
+EXACT = 1
+
+
+@njit(cache=True)
+def chord_strain(e: np.ndarray, l: float) -> float:
+    """Constant axial strain of Eq. 13: ``eps_bar = |r_B - r_A| / l - 1``."""
+    dx = e[4] - e[0]
+    dy = e[5] - e[1]
+    return np.sqrt(dx * dx + dy * dy) / l - 1.0
+
+
+@njit(cache=True)
+def paper_force(e, l, ea, kt4, ka4, f, k, want_tangent):
+    """Eq. 16 for one element: ``f = -(K_l(e) + K_t) e``, and its tangent ``df/de``.
+
+    ``kt4`` and ``ka4`` are the 4x4 factors of Eqs. 15 and 13. Writes ``f`` (8) and, if
+    ``want_tangent``, ``k`` (8x8). Returns ``eps_bar``.
+    """
+    dx = e[4] - e[0]
+    dy = e[5] - e[1]
+    chord = np.sqrt(dx * dx + dy * dy)
+    eps = chord / l - 1.0
+    c = ea / l * eps
+    ka_e = np.zeros(8)  # (axial_factor kron I2) e
+    for i in range(4):
+        for j in range(4):
+            kij = kt4[i, j] + c * ka4[i, j]
+            f[2 * i] -= kij * e[2 * j]
+            f[2 * i + 1] -= kij * e[2 * j + 1]
+            ka_e[2 * i] += ka4[i, j] * e[2 * j]
+            ka_e[2 * i + 1] += ka4[i, j] * e[2 * j + 1]
+    if want_tangent:
+        for i in range(4):
+            for j in range(4):
+                kij = kt4[i, j] + c * ka4[i, j]
+                k[2 * i, 2 * j] -= kij
+                k[2 * i + 1, 2 * j + 1] -= kij
+        # d eps_bar / d e: only the positions of the two nodes enter.
+        if chord > 0.0:
+            ux = dx / (chord * l)
+            uy = dy / (chord * l)
+            g = ea / l
+            for i in range(8):
+                k[i, 0] += g * ka_e[i] * ux
+                k[i, 1] += g * ka_e[i] * uy
+                k[i, 4] -= g * ka_e[i] * ux
+                k[i, 5] -= g * ka_e[i] * uy
+    return eps
+
+
+@njit(cache=True)
+def exact_force(e, l, ea, ei, gx, gw, f, k, want_tangent):
+    """Geometrically exact cable element: minus the gradient (and Hessian) of Eq. 10.
+
+    ``eps = |r'| - 1`` and ``kappa = (r' x r'') / |r'|^3`` at the Gauss points ``gx`` with
+    weights ``gw`` on [0, 1]. Writes ``f`` and, if ``want_tangent``, ``k``. Returns the strain
+    energy ``(U_axial, U_bending)``.
+    """
+    u_ax = 0.0
+    u_b = 0.0
+    for g in range(gx.shape[0]):
+        d1, d2 = shape_derivatives(gx[g], l)
+        ax = 0.0
+        ay = 0.0
+        cx = 0.0
+        cy = 0.0
+        for n in range(4):
+            ax += d1[n] * e[2 * n]
+            ay += d1[n] * e[2 * n + 1]
+            cx += d2[n] * e[2 * n]
+            cy += d2[n] * e[2 * n + 1]
+        nrm2 = ax * ax + ay * ay
+        nrm = np.sqrt(nrm2)
+        eps = nrm - 1.0
+        w = ax * cy - ay * cx
+        gg = 1.0 / (nrm2 * nrm)
+        kap = w * gg
+        wl = gw[g] * l
+        u_ax += wl * 0.5 * ea * eps * eps
+        u_b += wl * 0.5 * ei * kap * kap
+        # gradients with respect to a = r' and c = r''
+        gax = -3.0 * gg / nrm2 * ax  # d(|a|^-3)/da
+        gay = -3.0 * gg / nrm2 * ay
+        ka_x = gg * cy + w * gax
+        ka_y = -gg * cx + w * gay
+        kc_x = -gg * ay
+        kc_y = gg * ax
+        # dU/da, dU/dc (energy density per unit length)
+        dua_x = ea * eps * ax / nrm + ei * kap * ka_x
+        dua_y = ea * eps * ay / nrm + ei * kap * ka_y
+        duc_x = ei * kap * kc_x
+        duc_y = ei * kap * kc_y
+        for n in range(4):
+            f[2 * n] -= wl * (d1[n] * dua_x + d2[n] * duc_x)
+            f[2 * n + 1] -= wl * (d1[n] * dua_y + d2[n] * duc_y)
+        if want_tangent:
+            h = np.empty((4, 4))  # Hessian of the density in (ax, ay, cx, cy)
+            av = (ax, ay)
+            gav = (gax, gay)
+            jc = (cy, -cx)
+            kav = (ka_x, ka_y)
+            kcv = (kc_x, kc_y)
+            inv_n = 1.0 / nrm
+            for i in range(2):
+                for j in range(2):
+                    delta = 1.0 if i == j else 0.0
+                    # axial part
+                    hax = av[i] * av[j] / nrm2 + eps * (delta * inv_n - av[i] * av[j] * inv_n**3)
+                    # kappa_aa
+                    gaa = -3.0 * gg / nrm2 * delta + 15.0 * gg / (nrm2 * nrm2) * av[i] * av[j]
+                    kaa = jc[i] * gav[j] + gav[i] * jc[j] + w * gaa
+                    h[i, j] = ea * hax + ei * (kav[i] * kav[j] + kap * kaa)
+                    # kappa_ac: g * [[0, 1], [-1, 0]] + g_a (-a_y, a_x)
+                    jm = 0.0
+                    if i == 0 and j == 1:
+                        jm = 1.0
+                    elif i == 1 and j == 0:
+                        jm = -1.0
+                    dwc = -ay if j == 0 else ax
+                    kac = gg * jm + gav[i] * dwc
+                    h[i, 2 + j] = ei * (kav[i] * kcv[j] + kap * kac)
+                    h[2 + j, i] = h[i, 2 + j]
+                    h[2 + i, 2 + j] = ei * kcv[i] * kcv[j]
+            for n in range(4):
+                for m in range(4):
+                    for i in range(2):
+                        for j in range(2):
+                            val = (
+                                d1[n] * d1[m] * h[i, j]
+                                + d1[n] * d2[m] * h[i, 2 + j]
+                                + d2[n] * d1[m] * h[2 + i, j]
+                                + d2[n] * d2[m] * h[2 + i, 2 + j]
+                            )
+                            k[2 * n + i, 2 * m + j] -= wl * val
+    return u_ax, u_b
+
+
+@njit(cache=True)
+def paper_energy(e, l, ea, kt4):
+    """Strain energy of the paper's model, ``(EA l eps_bar^2 / 2, e^T K_t e / 2)``."""
+    eps = chord_strain(e, l)
+    ub = 0.0
+    for i in range(4):
+        for j in range(4):
+            ub += 0.5 * kt4[i, j] * (e[2 * i] * e[2 * j] + e[2 * i + 1] * e[2 * j + 1])
+    return 0.5 * ea * l * eps * eps, ub

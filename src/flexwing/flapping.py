@@ -1,0 +1,234 @@
+"""Flapping programs theta(t) (Silva & Bueno 2024, Sec. 3.4, Eqs. 32-35).
+
+A program is a sum of products of *factors*; each factor knows its value and first two time
+derivatives exactly, and products use the product rule, so ``theta``, ``theta_dot`` and
+``theta_ddot`` are exact for any composition. Factors:
+
+* :class:`Ramp` -- the smooth function ``s(t; a, b)`` of Eq. 32 (0 before ``a``, 1 after ``b``).
+* :class:`RampDown` -- the inverted function ``1 - s(t; a, b)``.
+* :class:`Harmonic` -- ``amplitude * sin(2 pi f t + phase)``.
+* :class:`Constant`.
+
+``Ramp(0, 1) * Harmonic(a_F, f_F)`` is SHF (Eq. 33), ``Ramp(0, 1) * RampDown(0.4, 1.4) *
+Harmonic(a_F, f_F)`` is RF, sums of such products write intermittent patterns. Programs are
+compiled to a small table that the numba integrators evaluate (:func:`evaluate`).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from numba import njit
+
+_CONST, _RAMP, _RAMP_DOWN, _HARMONIC = 0, 1, 2, 3
+
+
+class Program:
+    """Base of all flapping programs: ``theta(t)`` in radians, a sum of products of factors."""
+
+    def terms(self) -> list[list[Factor]]:
+        raise NotImplementedError
+
+    def __mul__(self, other: Program) -> Program:
+        if not isinstance(other, Program):
+            return NotImplemented
+        return Sum([a + b for a in self.terms() for b in other.terms()])
+
+    def __add__(self, other: Program) -> Program:
+        if not isinstance(other, Program):
+            return NotImplemented
+        return Sum(self.terms() + other.terms())
+
+    def table(self) -> tuple[np.ndarray, np.ndarray]:
+        """``(factors, starts)``: factor rows ``[kind, p1, p2, p3]`` and term offsets."""
+        rows, starts = [], [0]
+        for term in self.terms():
+            rows.extend(f.row() for f in term)
+            starts.append(len(rows))
+        return np.array(rows, dtype=float).reshape(-1, 4), np.array(starts, dtype=np.int64)
+
+    def __call__(self, t) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """``(theta, theta_dot, theta_ddot)`` at the times ``t`` (scalar or array)."""
+        factors, starts = self.table()
+        t = np.atleast_1d(np.asarray(t, dtype=float))
+        out = np.array([evaluate(ti, factors, starts) for ti in t]).reshape(t.size, 3)
+        return out[:, 0], out[:, 1], out[:, 2]
+
+    @property
+    def max_frequency(self) -> float:
+        """The highest harmonic frequency in the program (0 if none)."""
+        freqs = [f.frequency for term in self.terms() for f in term if isinstance(f, Harmonic)]
+        return max(freqs, default=0.0)
+
+    @property
+    def max_amplitude(self) -> float:
+        """The largest harmonic amplitude (rad)."""
+        amps = [abs(f.amplitude) for term in self.terms() for f in term if isinstance(f, Harmonic)]
+        return max(amps, default=0.0)
+
+    def active_until(self) -> float:
+        """Time after which the program is identically zero (inf if never)."""
+        ends = []
+        for term in self.terms():
+            downs = [f.end for f in term if isinstance(f, RampDown)]
+            ends.append(min(downs) if downs else math.inf)
+        return max(ends, default=math.inf)
+
+    def ramp_end(self) -> float:
+        """Time at which every rising ramp has finished (0 if there is none)."""
+        ends = [f.end for term in self.terms() for f in term if isinstance(f, Ramp)]
+        return max(ends, default=0.0)
+
+
+class Factor(Program):
+    """One factor of a product; subclasses define :meth:`row`."""
+
+    def terms(self) -> list[list[Factor]]:
+        return [[self]]
+
+    def row(self) -> tuple[float, float, float, float]:
+        raise NotImplementedError
+
+
+@dataclass(frozen=True, eq=True)
+class Sum(Program):
+    """A sum of products of factors."""
+
+    parts: list
+
+    def terms(self) -> list[list[Factor]]:
+        return [list(t) for t in self.parts]
+
+    def __hash__(self) -> int:  # pragma: no cover - convenience
+        return hash(repr(self))
+
+
+def _check_interval(start: float, end: float, name: str) -> None:
+    if not (math.isfinite(start) and math.isfinite(end)):
+        raise ValueError(f"{name}: start={start}, end={end}: must be finite numbers")
+    if not end > start:
+        raise ValueError(f"{name}: end={end} must be greater than start={start} (b > a)")
+
+
+@dataclass(frozen=True)
+class Ramp(Factor):
+    """``s(t; a, b)`` of Eq. 32: 0 for t <= a, 3x^2 - 2x^3 with x = (t-a)/(b-a), 1 after b."""
+
+    start: float
+    end: float
+
+    def __post_init__(self) -> None:
+        _check_interval(self.start, self.end, "Ramp")
+
+    def row(self):
+        return (_RAMP, self.start, self.end, 0.0)
+
+
+@dataclass(frozen=True)
+class RampDown(Factor):
+    """``1 - s(t; a, b)``: the transition from flapping to rest."""
+
+    start: float
+    end: float
+
+    def __post_init__(self) -> None:
+        _check_interval(self.start, self.end, "RampDown")
+
+    def row(self):
+        return (_RAMP_DOWN, self.start, self.end, 0.0)
+
+
+@dataclass(frozen=True)
+class Harmonic(Factor):
+    """``amplitude sin(2 pi frequency t + phase)``, amplitude in rad, frequency in Hz."""
+
+    amplitude: float
+    frequency: float
+    phase: float = 0.0
+
+    def __post_init__(self) -> None:
+        for name in ("amplitude", "frequency", "phase"):
+            v = getattr(self, name)
+            if not math.isfinite(v):
+                raise ValueError(f"Harmonic.{name} = {v}: must be a finite number")
+        if self.frequency < 0:
+            raise ValueError(f"Harmonic.frequency = {self.frequency}: must be >= 0 Hz")
+
+    def row(self):
+        return (_HARMONIC, self.amplitude, 2.0 * math.pi * self.frequency, self.phase)
+
+
+@dataclass(frozen=True)
+class Constant(Factor):
+    value: float
+
+    def row(self):
+        return (_CONST, self.value, 0.0, 0.0)
+
+
+# --- the paper's strategies ------------------------------------------------------------
+
+
+def harmonic_flapping(amplitude: float, frequency: float) -> Program:
+    """HF: ``theta = a_F sin(omega_F t)`` (Eq. 33 with a = -1, b = 0, i.e. no ramp)."""
+    return Harmonic(amplitude, frequency)
+
+
+def smooth_harmonic_flapping(amplitude: float, frequency: float, start=0.0, end=1.0) -> Program:
+    """SHF: ``theta = s(t; a, b) a_F sin(omega_F t)`` (Eq. 33)."""
+    return Ramp(start, end) * Harmonic(amplitude, frequency)
+
+
+def resonant_flapping(
+    amplitude: float, frequency: float, up=(0.0, 1.0), down=(0.4, 1.4)
+) -> Program:
+    """RF (Model R): ``theta = s(t; a1, b1) (1 - s(t; a2, b2)) a_F sin(omega_F t)``."""
+    return Ramp(*up) * RampDown(*down) * Harmonic(amplitude, frequency)
+
+
+# --- compiled evaluation -----------------------------------------------------------------
+
+
+@njit(cache=True)
+def _smooth(t, a, b):
+    if t <= a:
+        return 0.0, 0.0, 0.0
+    if t >= b:
+        return 1.0, 0.0, 0.0
+    d = b - a
+    x = (t - a) / d
+    return 3.0 * x * x - 2.0 * x**3, (6.0 * x - 6.0 * x * x) / d, (6.0 - 12.0 * x) / (d * d)
+
+
+@njit(cache=True)
+def _factor(t, kind, p1, p2, p3):
+    if kind == 0:
+        return p1, 0.0, 0.0
+    if kind == 1:
+        return _smooth(t, p1, p2)
+    if kind == 2:
+        s0, s1, s2 = _smooth(t, p1, p2)
+        return 1.0 - s0, -s1, -s2
+    ph = p2 * t + p3
+    sn = np.sin(ph)
+    cs = np.cos(ph)
+    return p1 * sn, p1 * p2 * cs, -p1 * p2 * p2 * sn
+
+
+@njit(cache=True)
+def evaluate(t, factors, starts):
+    """``(theta, theta_dot, theta_ddot)`` of a compiled program table at time ``t``."""
+    th = 0.0
+    thd = 0.0
+    thdd = 0.0
+    for k in range(starts.shape[0] - 1):
+        v0, v1, v2 = 1.0, 0.0, 0.0
+        for r in range(starts[k], starts[k + 1]):
+            g0, g1, g2 = _factor(t, int(factors[r, 0]), factors[r, 1], factors[r, 2], factors[r, 3])
+            v0, v1, v2 = v0 * g0, v1 * g0 + v0 * g1, v2 * g0 + 2.0 * v1 * g1 + v0 * g2
+        th += v0
+        thd += v1
+        thdd += v2
+    return th, thd, thdd

@@ -1,0 +1,388 @@
+"""Compiled step loops. No Python runs inside a loop; each call advances to ``t_stop``.
+
+All loops integrate ``Mt q_ddot = F(t, q, q_dot)`` (see :mod:`flexwing.equations`) and
+share one contract:
+
+* ``q, v, acc`` hold the state and its acceleration at ``st[0] = t`` and are updated in place;
+  ``st = [t, h]`` (current time and next step size).
+* Output times ``t_out[k_out:]`` that fall inside a completed step are filled in
+  ``out_q, out_v`` by quintic Hermite interpolation on ``(q, v, acc)`` at both ends of the step.
+* ``stats`` accumulates ``[steps, rejected, force evaluations, tangents, factorisations,
+  newton iterations]``.
+* Returns ``(status, k_out)``: status ``OK``, or the reason the run stopped (the time is
+  ``st[0]``).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+from ..ancf.mesh import WIDTH, band_lu, band_matvec, band_solve
+from ..equations import LAGRANGE, acceleration, newton_matrix, residual
+
+OK = 0
+NONFINITE = 1
+STEP_UNDERFLOW = 2
+NEWTON_FAILURE = 3
+STRAIN_LIMIT = 4
+MAX_STEPS = 5
+
+STATUS_TEXT = {
+    NONFINITE: "the state became NaN or infinite",
+    STEP_UNDERFLOW: "the step size fell below its minimum",
+    NEWTON_FAILURE: "Newton's iteration failed to converge even at the minimum step",
+    STRAIN_LIMIT: "an element's axial strain exceeded the strain limit",
+    MAX_STEPS: "the step limit was reached",
+}
+
+
+@njit(cache=True)
+def _hermite_out(t0, h, q0, v0, a0, q1, v1, a1, t_out, k_out, out_q, out_v, t_stop):
+    n_out = t_out.shape[0]
+    t1 = t0 + h
+    while k_out < n_out and t_out[k_out] <= t1 + 1e-12 * abs(t1) and t_out[k_out] <= t_stop + 1e-12 * abs(t_stop) + 1e-300:
+        s = (t_out[k_out] - t0) / h
+        if s > 1.0:
+            s = 1.0
+        s2 = s * s
+        s3 = s2 * s
+        s4 = s3 * s
+        s5 = s4 * s
+        h0 = 1.0 - 10.0 * s3 + 15.0 * s4 - 6.0 * s5
+        h1 = s - 6.0 * s3 + 8.0 * s4 - 3.0 * s5
+        h2 = 0.5 * s2 - 1.5 * s3 + 1.5 * s4 - 0.5 * s5
+        h3 = 10.0 * s3 - 15.0 * s4 + 6.0 * s5
+        h4 = -4.0 * s3 + 7.0 * s4 - 3.0 * s5
+        h5 = 0.5 * s3 - s4 + 0.5 * s5
+        d0 = -30.0 * s2 + 60.0 * s3 - 30.0 * s4
+        d1 = 1.0 - 18.0 * s2 + 32.0 * s3 - 15.0 * s4
+        d2 = s - 4.5 * s2 + 6.0 * s3 - 2.5 * s4
+        d4 = -12.0 * s2 + 28.0 * s3 - 15.0 * s4
+        d5 = 1.5 * s2 - 4.0 * s3 + 2.5 * s4
+        hh = h * h
+        for i in range(q0.shape[0]):
+            out_q[k_out, i] = (
+                h0 * q0[i] + h * h1 * v0[i] + hh * h2 * a0[i]
+                + h3 * q1[i] + h * h4 * v1[i] + hh * h5 * a1[i]
+            )
+            out_v[k_out, i] = (
+                d0 * (q0[i] - q1[i]) / h + d1 * v0[i] + h * d2 * a0[i]
+                + d4 * v1[i] + h * d5 * a1[i]
+            )
+        k_out += 1
+    return k_out
+
+
+@njit(cache=True)
+def _finite(x):
+    for i in range(x.shape[0]):
+        if not np.isfinite(x[i]):
+            return False
+    return True
+
+
+@njit(cache=True)
+def _err_norm(eq, ev, q0, v0, q1, v1, rtol, atol):
+    s = 0.0
+    n = q0.shape[0]
+    for i in range(n):
+        sq = atol + rtol * max(abs(q0[i]), abs(q1[i]))
+        sv = atol + rtol * max(abs(v0[i]), abs(v1[i]))
+        s += (eq[i] / sq) ** 2 + (ev[i] / sv) ** 2
+    return np.sqrt(s / (2 * n))
+
+
+@njit(cache=True)
+def explicit_run(
+    a_tab, b_tab, c_tab, e_tab, err_order, adaptive,
+    sysd, q, v, acc, st, t_stop, rtol, atol, h_min, h_max, strain_limit,
+    t_out, k_out, out_q, out_v, stats, max_steps,
+):
+    """Explicit Runge-Kutta on ``y = [q, v]``: fixed step ``h`` or embedded error control."""
+    n = q.shape[0]
+    s = b_tab.shape[0]
+    kq = np.empty((s, n))
+    kv = np.empty((s, n))
+    yq = np.empty(n)
+    yv = np.empty(n)
+    q1 = np.empty(n)
+    v1 = np.empty(n)
+    a1 = np.empty(n)
+    eq = np.empty(n)
+    ev = np.empty(n)
+    t = st[0]
+    h = st[1]
+    steps = 0
+    while t < t_stop * (1.0 - 1e-15) - 1e-300:
+        if steps >= max_steps:
+            st[0] = t
+            return MAX_STEPS, k_out
+        last = False
+        h_try = h
+        if t + h >= t_stop:
+            h = t_stop - t
+            last = True
+        kq[0, :] = v
+        kv[0, :] = acc
+        worst = 0.0
+        for i in range(1, s):
+            for m in range(n):
+                sq = 0.0
+                sv = 0.0
+                for j in range(i):
+                    aij = a_tab[i, j]
+                    if aij != 0.0:
+                        sq += aij * kq[j, m]
+                        sv += aij * kv[j, m]
+                yq[m] = q[m] + h * sq
+                yv[m] = v[m] + h * sv
+            kq[i, :] = yv
+            w = acceleration(t + c_tab[i] * h, yq, yv, sysd, kv[i])
+            if w > worst:
+                worst = w
+        stats[2] += s - 1
+        for m in range(n):
+            sq = 0.0
+            sv = 0.0
+            for j in range(s):
+                sq += b_tab[j] * kq[j, m]
+                sv += b_tab[j] * kv[j, m]
+            q1[m] = q[m] + h * sq
+            v1[m] = v[m] + h * sv
+        if adaptive:
+            for m in range(n):
+                sq = 0.0
+                sv = 0.0
+                for j in range(s):
+                    sq += e_tab[j] * kq[j, m]
+                    sv += e_tab[j] * kv[j, m]
+                eq[m] = h * sq
+                ev[m] = h * sv
+            err = _err_norm(eq, ev, q, v, q1, v1, rtol, atol)
+            if not np.isfinite(err):
+                err = 1e10
+            if err > 1.0:
+                stats[1] += 1
+                h *= max(0.2, 0.9 * err ** (-1.0 / (err_order + 1)))
+                if h < h_min:
+                    st[0] = t
+                    return STEP_UNDERFLOW, k_out
+                continue
+        if not (_finite(q1) and _finite(v1)):
+            st[0] = t
+            return NONFINITE, k_out
+        if worst > strain_limit:
+            st[0] = t
+            return STRAIN_LIMIT, k_out
+        acceleration(t + h, q1, v1, sysd, a1)
+        stats[2] += 1
+        k_out = _hermite_out(t, h, q, v, acc, q1, v1, a1, t_out, k_out, out_q, out_v, t_stop)
+        q[:] = q1
+        v[:] = v1
+        acc[:] = a1
+        t = t_stop if last else t + h
+        steps += 1
+        stats[0] += 1
+        if adaptive:
+            fac = 5.0 if err == 0.0 else min(5.0, max(0.2, 0.9 * err ** (-1.0 / (err_order + 1))))
+            h = min(h * fac, h_max)
+        if last:
+            h = max(h, h_try) if adaptive else h_try
+        st[0] = t
+    st[0] = t
+    st[1] = h
+    return OK, k_out
+
+
+@njit(cache=True)
+def _filter_error(sysd, lu, hg, eq, ev, work):
+    """Replace the raw error ``(eq, ev)`` by ``(I - h g J)^-1 (eq, ev)``.
+
+    The embedded method is not L-stable, so its raw estimate is dominated by the stiff axial
+    components; the filter (Hairer & Wanner IV.8) damps them as the main method does. With
+    ``N = Mt - h g F_v - (h g)^2 F_q`` (the factorised iteration matrix):
+    ``x = N^-1 [Mt (eq + h g ev) - h g F_v eq]``, ``z = (x - eq) / (h g)``.
+    """
+    n = eq.shape[0]
+    tmp = np.empty(n)
+    for i in range(n):
+        tmp[i] = eq[i] + hg * ev[i]
+    band_matvec(sysd[8], tmp, work)
+    if sysd[0][1] == LAGRANGE:
+        alpha = sysd[1][4]
+        for i in range(4):
+            work[i] += hg * 2.0 * alpha * eq[i]
+    band_solve(lu, work)
+    for i in range(n):
+        ev[i] = (work[i] - eq[i]) / hg
+        eq[i] = work[i]
+
+
+@njit(cache=True)
+def sdirk_run(
+    a_tab, b_tab, c_tab, e_tab, err_order, gamma,
+    sysd, q, v, acc, st, t_stop, rtol, atol, h_min, h_max, strain_limit,
+    t_out, k_out, out_q, out_v, stats, max_steps, newton_max, newton_tol, adaptive, err_v,
+):
+    """Adaptive SDIRK with simplified Newton on the analytic tangent.
+
+    Stage unknowns are the accelerations ``A_i``; with ``V_i = v_hat + h g A_i`` and
+    ``Q_i = q_hat + h g V_i`` each stage solves ``Mt A_i - F(t_i, Q_i, V_i) = 0`` with the
+    banded iteration matrix ``Mt - h g dF/dv - (h g)^2 dF/dq`` factorised once per step.
+    """
+    n = q.shape[0]
+    s = b_tab.shape[0]
+    sq_ = np.empty((s, n))  # stage velocities V_i
+    sa_ = np.empty((s, n))  # stage accelerations A_i
+    qh = np.empty(n)
+    vh = np.empty(n)
+    qi = np.empty(n)
+    vi = np.empty(n)
+    ai = np.empty(n)
+    r = np.empty(n)
+    eq = np.empty(n)
+    ev = np.empty(n)
+    lu = np.empty((n, WIDTH))
+    t = st[0]
+    h = st[1]
+    steps = 0
+    while t < t_stop * (1.0 - 1e-15) - 1e-300:
+        if steps >= max_steps:
+            st[0] = t
+            return MAX_STEPS, k_out
+        last = False
+        h_try = h
+        if t + h >= t_stop:
+            h = t_stop - t
+            last = True
+        hg = h * gamma
+        ok = newton_matrix(t, q, v, sysd, hg, hg * hg, lu)
+        stats[3] += 1
+        if ok:
+            ok = band_lu(lu)
+            stats[4] += 1
+        if not ok:
+            st[0] = t
+            return NONFINITE, k_out
+        converged = True
+        worst = 0.0
+        for i in range(s):
+            for m in range(n):
+                sv = 0.0
+                sa = 0.0
+                for j in range(i):
+                    aij = a_tab[i, j]
+                    if aij != 0.0:
+                        sv += aij * sq_[j, m]
+                        sa += aij * sa_[j, m]
+                qh[m] = q[m] + h * sv
+                vh[m] = v[m] + h * sa
+                ai[m] = acc[m] if i == 0 else sa_[i - 1, m]
+            prev = 0.0
+            conv = False
+            for it in range(newton_max):
+                for m in range(n):
+                    vi[m] = vh[m] + hg * ai[m]
+                    qi[m] = qh[m] + hg * vi[m]
+                w = residual(t + c_tab[i] * h, qi, vi, ai, sysd, r)
+                stats[2] += 1
+                stats[5] += 1
+                for m in range(n):
+                    r[m] = -r[m]
+                band_solve(lu, r)
+                nrm = 0.0
+                for m in range(n):
+                    ai[m] += r[m]
+                    sc_q = atol + rtol * abs(qi[m])
+                    sc_v = atol + rtol * abs(vi[m])
+                    nrm += (hg * hg * r[m] / sc_q) ** 2 + (hg * r[m] / sc_v) ** 2
+                nrm = np.sqrt(nrm / (2 * n))
+                if not np.isfinite(nrm):
+                    break
+                if nrm < newton_tol:
+                    conv = True
+                    if w > worst:
+                        worst = w
+                    break
+                if it > 0:
+                    rate = nrm / prev
+                    if rate >= 1.0:
+                        break
+                    if rate / (1.0 - rate) * nrm < newton_tol:
+                        conv = True
+                        if w > worst:
+                            worst = w
+                        break
+                prev = nrm
+            if not conv:
+                converged = False
+                break
+            for m in range(n):
+                vi[m] = vh[m] + hg * ai[m]
+                sq_[i, m] = vi[m]
+                sa_[i, m] = ai[m]
+        if not converged:
+            stats[1] += 1
+            h *= 0.25
+            if h < h_min:
+                st[0] = t
+                return NEWTON_FAILURE, k_out
+            continue
+        # stiffly accurate: the last stage is the new state
+        for m in range(n):
+            se_v = 0.0
+            se_a = 0.0
+            for j in range(s):
+                se_v += e_tab[j] * sq_[j, m]
+                se_a += e_tab[j] * sa_[j, m]
+            eq[m] = h * se_v
+            ev[m] = h * se_a
+            vi[m] = sq_[s - 1, m]
+            ai[m] = sa_[s - 1, m]
+        # q_{n+1} = q + h sum_j b_j V_j
+        for m in range(n):
+            sv = 0.0
+            for j in range(s):
+                sv += b_tab[j] * sq_[j, m]
+            qi[m] = q[m] + h * sv
+        if adaptive:
+            _filter_error(sysd, lu, hg, eq, ev, r)
+            if not err_v:
+                ev[:] = 0.0
+            err = _err_norm(eq, ev, q, v, qi, vi, rtol, atol)
+        else:
+            err = 1.0
+        if not np.isfinite(err):
+            err = 1e10
+        if err > 1.0:
+            stats[1] += 1
+            h *= max(0.2, 0.9 * err ** (-1.0 / (err_order + 1)))
+            if h < h_min:
+                st[0] = t
+                return STEP_UNDERFLOW, k_out
+            continue
+        if not (_finite(qi) and _finite(vi)):
+            st[0] = t
+            return NONFINITE, k_out
+        if worst > strain_limit:
+            st[0] = t
+            return STRAIN_LIMIT, k_out
+        k_out = _hermite_out(t, h, q, v, acc, qi, vi, ai, t_out, k_out, out_q, out_v, t_stop)
+        q[:] = qi
+        v[:] = vi
+        acc[:] = ai
+        t = t_stop if last else t + h
+        steps += 1
+        stats[0] += 1
+        if adaptive:
+            fac = 4.0 if err == 0.0 else min(4.0, max(0.2, 0.9 * err ** (-1.0 / (err_order + 1))))
+            h = min(h * fac, h_max)
+        else:
+            h = min(2.0 * h_try, h_max)
+        if last:
+            h = max(h, min(h_try, h_max))
+        st[0] = t
+    st[0] = t
+    st[1] = h
+    return OK, k_out
