@@ -267,7 +267,7 @@ def _format(exc: ValidationError, label: str) -> str:
         msg = err["msg"].removeprefix("Value error, ")
         if err["type"] == "extra_forbidden":
             lines.append(f"{label}: unknown key {loc!r}")
-        elif err["type"] == "value_error" and not loc:
+        elif err["type"] == "value_error" and isinstance(err.get("input"), dict):
             lines.append(f"{label}: {msg}")
         else:
             lines.append(f"{label}: {loc} = {err.get('input')!r}: {msg}")

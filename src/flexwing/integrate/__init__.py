@@ -106,10 +106,10 @@ class FixedStepRK(Integrator):
     def describe(self):
         return {"integrator": self.name, "dt": self.dt, "tableau": self.tableau.reference}
 
-    def advance(self, sysd, q, v, acc, st, t_stop, strain_limit, t_out, k_out, out_q, out_v, stats):
+    def advance(self, sysd, q, v, acc, st, t_stop, t_end, strain_limit, t_out, k_out, out_q, out_v, stats):
         tab = self.tableau
         return k.explicit_run(
-            tab.a, tab.b, tab.c, tab.b, tab.order, False, sysd, q, v, acc, st, t_stop,
+            tab.a, tab.b, tab.c, tab.b, tab.order, False, sysd, q, v, acc, st, t_stop, t_end,
             1.0, 1.0, 0.0, self.dt, strain_limit, t_out, k_out, out_q, out_v, stats, 2**62,
         )
 
@@ -139,11 +139,11 @@ class AdaptiveRK(Integrator):
         return {"integrator": self.name, "rtol": self.rtol, "atol": self.atol,
                 "tableau": self.tableau.reference}
 
-    def advance(self, sysd, q, v, acc, st, t_stop, strain_limit, t_out, k_out, out_q, out_v, stats):
+    def advance(self, sysd, q, v, acc, st, t_stop, t_end, strain_limit, t_out, k_out, out_q, out_v, stats):
         tab = self.tableau
         return k.explicit_run(
             tab.a, tab.b, tab.c, tab.error_weights, tab.embedded_order, True, sysd, q, v, acc,
-            st, t_stop, self.rtol, self.atol, 1e-14, self.h_max, strain_limit, t_out, k_out,
+            st, t_stop, t_end, self.rtol, self.atol, 1e-14, self.h_max, strain_limit, t_out, k_out,
             out_q, out_v, stats, 2**62,
         )
 
@@ -181,11 +181,11 @@ class SDIRK(Integrator):
         return {"integrator": self.name, "rtol": self.rtol, "atol": self.atol,
                 "tableau": self.tableau.reference}
 
-    def advance(self, sysd, q, v, acc, st, t_stop, strain_limit, t_out, k_out, out_q, out_v, stats):
+    def advance(self, sysd, q, v, acc, st, t_stop, t_end, strain_limit, t_out, k_out, out_q, out_v, stats):
         tab = self.tableau
         return k.sdirk_run(
             tab.a, tab.b, tab.c, tab.error_weights, tab.embedded_order, tab.diagonal, sysd,
-            q, v, acc, st, t_stop, self.rtol, self.atol, 1e-12, self.dt or self.h_max, strain_limit,
+            q, v, acc, st, t_stop, t_end, self.rtol, self.atol, 1e-12, self.dt or self.h_max, strain_limit,
             t_out, k_out, out_q, out_v, stats, 2**62, self.newton_max, self.newton_tol,
             self.dt is None, self.err_v,
         )
@@ -225,7 +225,7 @@ def integrate(
     for t_stop in bounds:
         w0 = time.perf_counter()
         status, k_out = integrator.advance(
-            system.sysd, q, v, acc, st, float(t_stop), strain_limit, t_out, k_out, out_q, out_v, stats
+            system.sysd, q, v, acc, st, float(t_stop), float(t_end), strain_limit, t_out, k_out, out_q, out_v, stats
         )
         wall += time.perf_counter() - w0
         if status != k.OK:

@@ -5,6 +5,9 @@ share one contract:
 
 * ``q, v, acc`` hold the state and its acceleration at ``st[0] = t`` and are updated in place;
   ``st = [t, h]`` (current time and next step size).
+* The loop returns after the first step that reaches ``t_stop`` (a soft stop, for progress
+  reports: steps are never shortened for it, so chunking does not change the result); only
+  the last step is shortened to land on ``t_end``.
 * Output times ``t_out[k_out:]`` that fall inside a completed step are filled in
   ``out_q, out_v`` by quintic Hermite interpolation on ``(q, v, acc)`` at both ends of the step.
 * ``stats`` accumulates ``[steps, rejected, force evaluations, tangents, factorisations,
@@ -38,10 +41,10 @@ STATUS_TEXT = {
 
 
 @njit(cache=True)
-def _hermite_out(t0, h, q0, v0, a0, q1, v1, a1, t_out, k_out, out_q, out_v, t_stop):
+def _hermite_out(t0, h, q0, v0, a0, q1, v1, a1, t_out, k_out, out_q, out_v, t_end):
     n_out = t_out.shape[0]
     t1 = t0 + h
-    while k_out < n_out and t_out[k_out] <= t1 + 1e-12 * abs(t1) and t_out[k_out] <= t_stop + 1e-12 * abs(t_stop) + 1e-300:
+    while k_out < n_out and t_out[k_out] <= t1 + 1e-12 * abs(t1) and t_out[k_out] <= t_end * (1.0 + 1e-12):
         s = (t_out[k_out] - t0) / h
         if s > 1.0:
             s = 1.0
@@ -96,7 +99,7 @@ def _err_norm(eq, ev, q0, v0, q1, v1, rtol, atol):
 @njit(cache=True)
 def explicit_run(
     a_tab, b_tab, c_tab, e_tab, err_order, adaptive,
-    sysd, q, v, acc, st, t_stop, rtol, atol, h_min, h_max, strain_limit,
+    sysd, q, v, acc, st, t_stop, t_end, rtol, atol, h_min, h_max, strain_limit,
     t_out, k_out, out_q, out_v, stats, max_steps,
 ):
     """Explicit Runge-Kutta on ``y = [q, v]``: fixed step ``h`` or embedded error control."""
@@ -120,12 +123,11 @@ def explicit_run(
             return MAX_STEPS, k_out
         last = False
         h_try = h
-        if t + h >= t_stop:
-            h = t_stop - t
+        if t + h >= t_end:
+            h = t_end - t
             last = True
         kq[0, :] = v
         kv[0, :] = acc
-        worst = 0.0
         for i in range(1, s):
             for m in range(n):
                 sq = 0.0
@@ -138,9 +140,7 @@ def explicit_run(
                 yq[m] = q[m] + h * sq
                 yv[m] = v[m] + h * sv
             kq[i, :] = yv
-            w = acceleration(t + c_tab[i] * h, yq, yv, sysd, kv[i])
-            if w > worst:
-                worst = w
+            acceleration(t + c_tab[i] * h, yq, yv, sysd, kv[i])
         stats[2] += s - 1
         for m in range(n):
             sq = 0.0
@@ -172,16 +172,16 @@ def explicit_run(
         if not (_finite(q1) and _finite(v1)):
             st[0] = t
             return NONFINITE, k_out
+        worst = acceleration(t + h, q1, v1, sysd, a1)
+        stats[2] += 1
         if worst > strain_limit:
             st[0] = t
             return STRAIN_LIMIT, k_out
-        acceleration(t + h, q1, v1, sysd, a1)
-        stats[2] += 1
-        k_out = _hermite_out(t, h, q, v, acc, q1, v1, a1, t_out, k_out, out_q, out_v, t_stop)
+        k_out = _hermite_out(t, h, q, v, acc, q1, v1, a1, t_out, k_out, out_q, out_v, t_end)
         q[:] = q1
         v[:] = v1
         acc[:] = a1
-        t = t_stop if last else t + h
+        t = t_end if last else t + h
         steps += 1
         stats[0] += 1
         if adaptive:
@@ -222,7 +222,7 @@ def _filter_error(sysd, lu, hg, eq, ev, work):
 @njit(cache=True)
 def sdirk_run(
     a_tab, b_tab, c_tab, e_tab, err_order, gamma,
-    sysd, q, v, acc, st, t_stop, rtol, atol, h_min, h_max, strain_limit,
+    sysd, q, v, acc, st, t_stop, t_end, rtol, atol, h_min, h_max, strain_limit,
     t_out, k_out, out_q, out_v, stats, max_steps, newton_max, newton_tol, adaptive, err_v,
 ):
     """Adaptive SDIRK with simplified Newton on the analytic tangent.
@@ -253,8 +253,8 @@ def sdirk_run(
             return MAX_STEPS, k_out
         last = False
         h_try = h
-        if t + h >= t_stop:
-            h = t_stop - t
+        if t + h >= t_end:
+            h = t_end - t
             last = True
         hg = h * gamma
         ok = newton_matrix(t, q, v, sysd, hg, hg * hg, lu)
@@ -302,7 +302,7 @@ def sdirk_run(
                     break
                 if nrm < newton_tol:
                     conv = True
-                    if w > worst:
+                    if i == s - 1:
                         worst = w
                     break
                 if it > 0:
@@ -311,7 +311,7 @@ def sdirk_run(
                         break
                     if rate / (1.0 - rate) * nrm < newton_tol:
                         conv = True
-                        if w > worst:
+                        if i == s - 1:
                             worst = w
                         break
                 prev = nrm
@@ -368,11 +368,11 @@ def sdirk_run(
         if worst > strain_limit:
             st[0] = t
             return STRAIN_LIMIT, k_out
-        k_out = _hermite_out(t, h, q, v, acc, qi, vi, ai, t_out, k_out, out_q, out_v, t_stop)
+        k_out = _hermite_out(t, h, q, v, acc, qi, vi, ai, t_out, k_out, out_q, out_v, t_end)
         q[:] = qi
         v[:] = vi
         acc[:] = ai
-        t = t_stop if last else t + h
+        t = t_end if last else t + h
         steps += 1
         stats[0] += 1
         if adaptive:

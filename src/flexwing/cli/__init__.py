@@ -1,0 +1,227 @@
+"""The ``flexwing`` command line: run, modes, presets, plot (and reproduce, sweep, animate).
+
+User mistakes exit with code 2 and one message naming the field, the value and what is
+allowed; a run that diverges exits with code 1 and says when and what to try. Neither prints
+a traceback.
+"""
+
+from __future__ import annotations
+
+import functools
+import json
+import math
+import sys
+import time
+
+import click
+
+from .. import __version__
+from ..config import ConfigError, load_config, preset_names
+from ..integrate import SimulationError
+
+
+def _fail(message: str, code: int) -> None:
+    click.echo(f"flexwing: error: {message}", err=True)
+    sys.exit(code)
+
+
+def user_errors(func):
+    """Turn user-input and divergence errors into messages and exit codes 2 and 1."""
+
+    @functools.wraps(func)
+    def wrapper(*args, **kwargs):
+        try:
+            return func(*args, **kwargs)
+        except SimulationError as exc:
+            _fail(str(exc), 1)
+        except (ConfigError, ValueError, FileNotFoundError, OSError) as exc:
+            _fail(str(exc), 2)
+
+    return wrapper
+
+
+class Progress:
+    """A rich progress bar on stderr that appears only for runs longer than ``delay`` s."""
+
+    def __init__(self, label: str, enabled: bool = True, delay: float = 1.0):
+        self.label, self.enabled, self.delay = label, enabled, delay
+        self.start = time.perf_counter()
+        self.bar = None
+        self.task = None
+
+    def __call__(self, done: float, total: float) -> None:
+        if not self.enabled:
+            return
+        if self.bar is None:
+            if time.perf_counter() - self.start < self.delay:
+                return
+            from rich.console import Console
+            from rich.progress import BarColumn, Progress as RichProgress, TextColumn, TimeRemainingColumn
+
+            self.bar = RichProgress(
+                TextColumn("{task.description}"),
+                BarColumn(),
+                TextColumn("{task.fields[status]}"),
+                TimeRemainingColumn(),
+                console=Console(stderr=True),
+                transient=False,
+            )
+            self.bar.start()
+            self.task = self.bar.add_task(self.label, total=total, status="")
+        self.bar.update(self.task, completed=done, status=self.status(done, total))
+
+    def status(self, done, total) -> str:
+        return f"t = {done:.3f} / {total:.3f} s"
+
+    def close(self) -> None:
+        if self.bar is not None:
+            self.bar.stop()
+
+
+@click.group(context_settings={"help_option_names": ["-h", "--help"]})
+@click.version_option(__version__, prog_name="flexwing")
+def main() -> None:
+    """Flexible flapping wings with 2D ANCF beams (Silva & Bueno, Drones 2024)."""
+
+
+def _overrides(t_end, integrator, formulation, elastic, sets) -> list[str]:
+    out = list(sets)
+    if t_end is not None:
+        out.append(f"simulation.t_end={t_end}")
+    if integrator is not None:
+        out.append(f"simulation.integrator={integrator}")
+    if formulation is not None:
+        out.append(f"simulation.formulation={formulation}")
+    if elastic is not None:
+        out.append(f"simulation.elastic={elastic}")
+    return out
+
+
+def run_summary(ds) -> dict:
+    """The ``--json`` object of ``flexwing run``."""
+    return {
+        "model": ds.attrs["model"],
+        "f1_hz": float(ds.attrs["f1_hz"]),
+        "flapping_frequency_hz": float(ds.attrs["flapping_frequency_hz"]),
+        "tip_y_max": float(ds.y.sel(point="T").max()),
+        "rigid_tip_y_max": float(ds.rigid_y.sel(point="T").max()),
+        "max_constraint_residual": float(ds.constraint_residual.max()),
+        "energy_final": float(ds.energy[-1]),
+        "steps": int(ds.attrs["stats_steps"]),
+        "wall_seconds": float(ds.attrs["wall_seconds"]),
+    }
+
+
+@main.command()
+@click.argument("model")
+@click.option("--out", type=click.Path(dir_okay=False), help="write the results to this NetCDF file")
+@click.option("--t-end", type=float, help="end time [s]")
+@click.option("--integrator", help="integrator name (see flexwing presets --integrators)")
+@click.option("--formulation", type=click.Choice(["lagrange", "eliminated"]))
+@click.option("--elastic", type=click.Choice(["paper", "exact"]))
+@click.option("--set", "sets", multiple=True, metavar="KEY=VALUE", help="override a config key")
+@click.option("--json", "as_json", is_flag=True, help="print one JSON object on stdout")
+@user_errors
+def run(model, out, t_end, integrator, formulation, elastic, sets, as_json):
+    """Simulate MODEL (a preset name or a TOML file)."""
+    from ..results import save
+    from ..simulate import simulate
+
+    config = load_config(model, _overrides(t_end, integrator, formulation, elastic, sets))
+    bar = Progress(config.name)
+    try:
+        ds = simulate(config, progress=bar)
+    finally:
+        bar.close()
+    if out:
+        save(ds, out)
+    summary = run_summary(ds)
+    if as_json:
+        click.echo(json.dumps(summary))
+        return
+    click.echo(f"{summary['model']}: f1 = {summary['f1_hz']:.4f} Hz, "
+               f"f_F = {summary['flapping_frequency_hz']:.4f} Hz")
+    click.echo(f"  tip y max {summary['tip_y_max']:.4f} m (rigid wing {summary['rigid_tip_y_max']:.4f} m)")
+    click.echo(f"  max |Phi| {summary['max_constraint_residual']:.2e} m, final energy "
+               f"{summary['energy_final']:.4g} J")
+    click.echo(f"  {summary['steps']} steps in {summary['wall_seconds']:.3f} s"
+               + (f"; written to {out}" if out else ""))
+
+
+@main.command()
+@click.argument("model")
+@click.option("--elements", type=int, help="override mesh.elements")
+@click.option("--count", type=int, default=3, show_default=True, help="bending modes to list")
+@click.option("--json", "as_json", is_flag=True, help="print one JSON object on stdout")
+@user_errors
+def modes(model, elements, count, as_json):
+    """Natural frequencies of MODEL's clamped outer wing (Eq. 31)."""
+    from ..modal import cantilever_frequencies, modal_analysis
+
+    if count < 1:
+        raise ConfigError(f"--count = {count}: must be an integer >= 1")
+    overrides = [] if elements is None else [f"mesh.elements={elements}"]
+    config = load_config(model, overrides)
+    wing = config.wing_model()
+    m = modal_analysis(wing)
+    bending = m.bending(count)
+    if as_json:
+        click.echo(json.dumps({
+            "model": config.name,
+            "elements": wing.elements,
+            "frequencies_hz": [float(f) for f in bending],
+            "axial_frequencies_hz": [float(f) for f in m.axial(min(count, 3))],
+        }))
+        return
+    ref = cantilever_frequencies(wing, min(count, 5))
+    click.echo(f"{config.name}, n_e = {wing.elements}, EI = {wing.ei:.4g} N m^2")
+    click.echo(f"{'mode':>6} {'f [Hz]':>12} {'Euler-Bernoulli':>16} {'diff':>9}")
+    for i, f in enumerate(bending):
+        if i < ref.size:
+            click.echo(f"{i + 1:>6} {f:>12.4f} {ref[i]:>16.4f} {100 * (f / ref[i] - 1):>8.3f}%")
+        else:
+            click.echo(f"{i + 1:>6} {f:>12.4f}")
+    ax = m.axial(2)
+    if ax.size:
+        click.echo("axial: " + ", ".join(f"{f:.1f} Hz" for f in ax))
+
+
+@main.command()
+@click.option("--json", "as_json", is_flag=True, help="print one JSON object on stdout")
+@user_errors
+def presets(as_json):
+    """List the preset models (Table 2 of the paper) with one-line descriptions."""
+    from ..integrate import Integrator
+
+    rows = {name: load_config(name).description for name in preset_names()}
+    if as_json:
+        click.echo(json.dumps({"presets": rows, "integrators": sorted(Integrator.registry)}))
+        return
+    width = max(map(len, rows))
+    for name, desc in rows.items():
+        click.echo(f"{name:<{width}}  {desc}")
+    click.echo("\nintegrators: " + ", ".join(sorted(Integrator.registry)))
+
+
+@main.command()
+@click.argument("path", type=click.Path(exists=True))
+@click.option("--kind", required=True, help="plot kind (see --help of each: timeseries, phase, ...)")
+@click.option("--out", type=click.Path(dir_okay=False), help="image file (png, svg or pdf)")
+@user_errors
+def plot(path, kind, out):
+    """Plot a result file (NetCDF) or a sweep store."""
+    from ..plots import PLOT_KINDS, open_any
+
+    if kind not in PLOT_KINDS:
+        raise ConfigError(f"--kind {kind!r} is not known; allowed: {', '.join(sorted(PLOT_KINDS))}")
+    ds = open_any(path)
+    written = PLOT_KINDS[kind](ds, out)
+    click.echo(f"wrote {written}")
+
+
+def _register_optional() -> None:
+    """Commands that live in their own modules (reproduce, animate, sweep)."""
+    from . import reproduce, sweep  # noqa: F401
+
+
+_register_optional()

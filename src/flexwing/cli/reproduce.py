@@ -1,0 +1,1 @@
+"""``flexwing reproduce`` and ``flexwing animate`` (to be filled in: issue 3)."""

@@ -1,0 +1,1 @@
+"""``flexwing sweep`` (to be filled in: issue 5)."""

@@ -1,0 +1,51 @@
+"""Figures. Plot kinds are registered by name with :func:`plot_kind`.
+
+A plot function takes ``(dataset, out)`` where ``out`` is a file path or None (then a default
+name is chosen) and returns the path it wrote.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Callable
+
+import xarray as xr
+
+PlotFunction = Callable[[xr.Dataset, "str | Path | None"], Path]
+PLOT_KINDS: dict[str, PlotFunction] = {}
+
+
+def plot_kind(name: str) -> Callable[[PlotFunction], PlotFunction]:
+    """Register ``func`` as ``flexwing plot --kind NAME``."""
+
+    def register(func: PlotFunction) -> PlotFunction:
+        if name in PLOT_KINDS:
+            raise ValueError(f"plot kind {name!r} is registered twice")
+        PLOT_KINDS[name] = func
+        return func
+
+    return register
+
+
+def open_any(path: str | Path) -> xr.Dataset:
+    """A run result (NetCDF file) or a sweep store (a directory, Zarr)."""
+    path = Path(path)
+    if path.is_dir():
+        return xr.open_zarr(path).load()
+    from ..results import load
+
+    return load(path)
+
+
+def _load_kinds() -> None:
+    import importlib
+
+    for mod in ("run", "sweep"):
+        try:
+            importlib.import_module(f"{__name__}.{mod}")
+        except ModuleNotFoundError as exc:
+            if exc.name != f"{__name__}.{mod}":
+                raise
+
+
+_load_kinds()
