@@ -200,18 +200,26 @@ def integrate(
     strain_limit: float = 0.05,
     progress: Callable[[float], None] | None = None,
     chunks: int = 1,
+    initial: tuple[np.ndarray, np.ndarray] | None = None,
 ) -> Trajectory:
     """Integrate ``system`` from its initial state to ``t_end``, sampling every interval.
 
     ``chunks`` splits the run into that many calls of the compiled loop (progress is reported
-    after each). Raises :class:`SimulationError` with the time and reason if the run stops.
+    after each). ``initial = (q0, v0)`` replaces the system's initial state (in the integrated
+    coordinates of its formulation). Raises :class:`SimulationError` with the time and reason
+    if the run stops.
     """
     _check_positive("simulation", t_end=t_end, output_interval=output_interval)
     n_out = int(math.floor(t_end / output_interval + 1e-9)) + 1
     t_out = np.arange(n_out) * output_interval
     if t_out[-1] < t_end * (1 - 1e-12):
         t_out = np.append(t_out, t_end)
-    q, v = system.initial_state(0.0)
+    if initial is None:
+        q, v = system.initial_state(0.0)
+    else:
+        q, v = (np.array(x, dtype=float) for x in initial)
+        if q.shape != (system.size,) or v.shape != (system.size,):
+            raise ValueError(f"initial state must have {system.size} coordinates each")
     acc = system.acceleration(0.0, q, v)
     nq = q.size
     out_q = np.empty((t_out.size, nq))
