@@ -24,7 +24,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from numba import njit
 
-from .ancf.mesh import BAND, WIDTH, assemble_force, band_lu, band_matvec, band_solve
+from .ancf.mesh import BAND, WIDTH, assemble_force, assemble_force_ws, band_lu, band_solve
 from .constraints import DEFAULT_ALPHA, DEFAULT_BETA, joint_target
 from .flapping import Program
 from .wing import WingModel
@@ -70,7 +70,7 @@ class Eliminated(Formulation):
 # --- kernels ------------------------------------------------------------------------------
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def expand(t, q, v, sysd, e, ed, acc_a):
     """Full coordinates ``e, e_dot`` and node A's acceleration ``acc_a`` (4) at time ``t``.
 
@@ -79,8 +79,9 @@ def expand(t, q, v, sysd, e, ed, acc_a):
     """
     ip, fp = sysd[0], sysd[1]
     factors, starts = sysd[9], sysd[10]
-    d = np.empty(4)
-    dd = np.empty(4)
+    ws = sysd[11]
+    d = ws[5]
+    dd = ws[6]
     th = joint_target(t, factors, starts, fp[3], d, dd, acc_a)
     n = e.shape[0]
     if ip[1] == LAGRANGE:
@@ -97,11 +98,13 @@ def expand(t, q, v, sysd, e, ed, acc_a):
     return th
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _force(e, sysd, f, kband, want):
     ip, fp = sysd[0], sysd[1]
-    return assemble_force(
-        e, ip[0], fp[0], fp[1], fp[2], ip[2], sysd[2], sysd[3], sysd[4], sysd[5], f, kband, want
+    ws = sysd[11]
+    return assemble_force_ws(
+        e, ip[0], fp[0], fp[1], fp[2], ip[2], sysd[2], sysd[3], sysd[4], sysd[5], f, kband, want,
+        ws[7], ws[8],
     )
 
 
@@ -111,15 +114,13 @@ def acceleration(t, q, v, sysd, a):
     ip = sysd[0]
     mband, mff_lu = sysd[6], sysd[7]
     n = 4 * (ip[0] + 1)
-    e = np.empty(n)
-    ed = np.empty(n)
-    acc_a = np.empty(4)
+    ws = sysd[11]
+    e, ed, f, acc_a, kdummy = ws[0], ws[1], ws[2], ws[4], ws[10]
     expand(t, q, v, sysd, e, ed, acc_a)
-    f = np.empty(n)
-    kdummy = np.empty((1, 1))
     worst = _force(e, sysd, f, kdummy, False)
     # rhs of the free rows: f_f - M_fA acc_a
-    rhs = f[4:].copy()
+    rhs = ws[3][4:]
+    rhs[:] = f[4:]
     for i in range(4, min(n, 4 + BAND + 1)):
         for j in range(max(0, i - BAND), 4):
             rhs[i - 4] -= mband[i, BAND + j - i] * acc_a[j]
@@ -138,14 +139,10 @@ def residual(t, q, v, acc, sysd, r):
     ip = sysd[0]
     mband = sysd[6]
     n = 4 * (ip[0] + 1)
-    e = np.empty(n)
-    ed = np.empty(n)
-    acc_a = np.empty(4)
+    ws = sysd[11]
+    e, ed, f, full, acc_a, kdummy = ws[0], ws[1], ws[2], ws[3], ws[4], ws[10]
     expand(t, q, v, sysd, e, ed, acc_a)
-    f = np.empty(n)
-    kdummy = np.empty((1, 1))
     worst = _force(e, sysd, f, kdummy, False)
-    full = np.empty(n)
     if ip[1] == LAGRANGE:
         full[:] = acc
         for i in range(4):
@@ -173,13 +170,9 @@ def newton_matrix(t, q, v, sysd, c1, c2, out):
     """
     ip, fp = sysd[0], sysd[1]
     mt = sysd[8]
-    n = 4 * (ip[0] + 1)
-    e = np.empty(n)
-    ed = np.empty(n)
-    acc_a = np.empty(4)
+    ws = sysd[11]
+    e, ed, f, acc_a, kb = ws[0], ws[1], ws[2], ws[4], ws[9]
     expand(t, q, v, sysd, e, ed, acc_a)
-    f = np.empty(n)
-    kb = np.empty((n, WIDTH))
     _force(e, sysd, f, kb, True)
     nq = mt.shape[0]
     off = 0 if ip[1] == LAGRANGE else 4
@@ -250,7 +243,13 @@ class System:
             [w.mesh.element_length, w.ea, w.ei, w.inner_length, self.alpha, self.beta]
         )
         factors, starts = self.program.table()
-        self.sysd = (ip, fp, kt4, ka4, gx, gw, mband, mff_lu, mt, factors, starts)
+        # scratch for the kernels: e, e_dot, f, full acceleration, acc_A, d, d_dot, element
+        # force, element tangent, banded tangent, dummy (not thread-safe: one run at a time)
+        ws = (
+            np.empty(n), np.empty(n), np.empty(n), np.empty(n), np.empty(4), np.empty(4),
+            np.empty(4), np.empty(8), np.empty((8, 8)), np.empty((n, WIDTH)), np.empty((1, 1)),
+        )
+        self.sysd = (ip, fp, kt4, ka4, gx, gw, mband, mff_lu, mt, factors, starts, ws)
         self._n = n
 
     @property

@@ -37,18 +37,18 @@ def shape_functions(xi: float, l: float) -> np.ndarray:
 
 
 @njit(cache=True)
-def shape_derivatives(xi: float, l: float) -> tuple[np.ndarray, np.ndarray]:
-    """First and second derivatives of ``s1..s4`` with respect to arc length ``s``."""
-    d1 = np.empty(4)
-    d2 = np.empty(4)
-    d1[0] = (-6.0 * xi + 6.0 * xi**2) / l
-    d1[1] = 1.0 - 4.0 * xi + 3.0 * xi**2
-    d1[2] = (6.0 * xi - 6.0 * xi**2) / l
-    d1[3] = 3.0 * xi**2 - 2.0 * xi
-    d2[0] = (-6.0 + 12.0 * xi) / l**2
-    d2[1] = (-4.0 + 6.0 * xi) / l
-    d2[2] = (6.0 - 12.0 * xi) / l**2
-    d2[3] = (6.0 * xi - 2.0) / l
+def shape_derivatives(xi: float, l: float):
+    """First and second derivatives of ``s1..s4`` with respect to arc length ``s``.
+
+    Returned as two homogeneous tuples (no allocation in compiled loops).
+    """
+    d1 = (
+        (-6.0 * xi + 6.0 * xi**2) / l,
+        1.0 - 4.0 * xi + 3.0 * xi**2,
+        (6.0 * xi - 6.0 * xi**2) / l,
+        3.0 * xi**2 - 2.0 * xi,
+    )
+    d2 = ((-6.0 + 12.0 * xi) / l**2, (-4.0 + 6.0 * xi) / l, (6.0 - 12.0 * xi) / l**2, (6.0 * xi - 2.0) / l)
     return d1, d2
 
 
@@ -121,38 +121,50 @@ def chord_strain(e: np.ndarray, l: float) -> float:
 def paper_force(e, l, ea, kt4, ka4, f, k, want_tangent):
     """Eq. 16 for one element: ``f = -(K_l(e) + K_t) e``, and its tangent ``df/de``.
 
-    ``kt4`` and ``ka4`` are the 4x4 factors of Eqs. 15 and 13. Writes ``f`` (8) and, if
-    ``want_tangent``, ``k`` (8x8). Returns ``eps_bar``.
+    ``kt4`` and ``ka4`` are the 4x4 factors of Eqs. 15 and 13. Adds into ``f`` (8) and, if
+    ``want_tangent``, into ``k`` (8x8). Returns ``eps_bar``. The tangent is
+    ``-(K_l + K_t) - (EA / l) (K_hat e) (d eps_bar / d e)^T``: not symmetric away from the
+    straight configuration, since Eq. 16 is not the gradient of an energy.
     """
     dx = e[4] - e[0]
     dy = e[5] - e[1]
     chord = np.sqrt(dx * dx + dy * dy)
     eps = chord / l - 1.0
     c = ea / l * eps
-    ka_e = np.zeros(8)  # (axial_factor kron I2) e
+    g = ea / l
+    ux = 0.0
+    uy = 0.0
+    if chord > 0.0:
+        ux = dx / (chord * l)
+        uy = dy / (chord * l)
     for i in range(4):
+        fx = 0.0
+        fy = 0.0
+        kx = 0.0
+        ky = 0.0
         for j in range(4):
             kij = kt4[i, j] + c * ka4[i, j]
-            f[2 * i] -= kij * e[2 * j]
-            f[2 * i + 1] -= kij * e[2 * j + 1]
-            ka_e[2 * i] += ka4[i, j] * e[2 * j]
-            ka_e[2 * i + 1] += ka4[i, j] * e[2 * j + 1]
-    if want_tangent:
-        for i in range(4):
-            for j in range(4):
-                kij = kt4[i, j] + c * ka4[i, j]
+            fx += kij * e[2 * j]
+            fy += kij * e[2 * j + 1]
+            if want_tangent:
+                kx += ka4[i, j] * e[2 * j]
+                ky += ka4[i, j] * e[2 * j + 1]
                 k[2 * i, 2 * j] -= kij
                 k[2 * i + 1, 2 * j + 1] -= kij
-        # d eps_bar / d e: only the positions of the two nodes enter.
-        if chord > 0.0:
-            ux = dx / (chord * l)
-            uy = dy / (chord * l)
-            g = ea / l
-            for i in range(8):
-                k[i, 0] += g * ka_e[i] * ux
-                k[i, 1] += g * ka_e[i] * uy
-                k[i, 4] -= g * ka_e[i] * ux
-                k[i, 5] -= g * ka_e[i] * uy
+        f[2 * i] -= fx
+        f[2 * i + 1] -= fy
+        if want_tangent:
+            # d eps_bar / d e: only the positions of the two nodes enter.
+            r = 2 * i
+            k[r, 0] += g * kx * ux
+            k[r, 1] += g * kx * uy
+            k[r, 4] -= g * kx * ux
+            k[r, 5] -= g * kx * uy
+            r += 1
+            k[r, 0] += g * ky * ux
+            k[r, 1] += g * ky * uy
+            k[r, 4] -= g * ky * ux
+            k[r, 5] -= g * ky * uy
     return eps
 
 
@@ -166,6 +178,7 @@ def exact_force(e, l, ea, ei, gx, gw, f, k, want_tangent):
     """
     u_ax = 0.0
     u_b = 0.0
+    h = np.empty((4, 4))  # Hessian of the energy density in (ax, ay, cx, cy)
     for g in range(gx.shape[0]):
         d1, d2 = shape_derivatives(gx[g], l)
         ax = 0.0
@@ -202,7 +215,6 @@ def exact_force(e, l, ea, ei, gx, gw, f, k, want_tangent):
             f[2 * n] -= wl * (d1[n] * dua_x + d2[n] * duc_x)
             f[2 * n + 1] -= wl * (d1[n] * dua_y + d2[n] * duc_y)
         if want_tangent:
-            h = np.empty((4, 4))  # Hessian of the density in (ax, ay, cx, cy)
             av = (ax, ay)
             gav = (gax, gay)
             jc = (cy, -cx)

@@ -27,11 +27,19 @@ def assemble_force(e, n_e, l, ea, ei, model, kt4, ka4, gx, gw, f, kband, want_ta
     ``element.EXACT``. Returns the largest ``|eps_bar|`` over the elements (for divergence
     checks).
     """
+    fe = np.empty(8)
+    ke = np.empty((8, 8))
+    return assemble_force_ws(
+        e, n_e, l, ea, ei, model, kt4, ka4, gx, gw, f, kband, want_tangent, fe, ke
+    )
+
+
+@njit(cache=True)
+def assemble_force_ws(e, n_e, l, ea, ei, model, kt4, ka4, gx, gw, f, kband, want_tangent, fe, ke):
+    """:func:`assemble_force` with caller-provided element scratch ``fe`` (8), ``ke`` (8x8)."""
     f[:] = 0.0
     if want_tangent:
         kband[:, :] = 0.0
-    fe = np.zeros(8)
-    ke = np.zeros((8, 8))
     worst = 0.0
     for j in range(n_e):
         o = 4 * j

@@ -267,6 +267,7 @@ def sdirk_run(
             return NONFINITE, k_out
         converged = True
         worst = 0.0
+        theta_est = 1.0  # Newton contraction rate, measured afresh in every step
         for i in range(s):
             for m in range(n):
                 sv = 0.0
@@ -300,13 +301,18 @@ def sdirk_run(
                 nrm = np.sqrt(nrm / (2 * n))
                 if not np.isfinite(nrm):
                     break
-                if nrm < newton_tol:
+                if nrm < newton_tol or (
+                    it == 0 and theta_est < 0.5 and theta_est / (1.0 - theta_est) * nrm < newton_tol
+                ):
+                    # converged; after one iteration, judged by the contraction rate measured
+                    # earlier in this step (Hairer & Wanner IV.8, as in Radau5)
                     conv = True
                     if i == s - 1:
                         worst = w
                     break
                 if it > 0:
                     rate = nrm / prev
+                    theta_est = rate
                     if rate >= 1.0:
                         break
                     if rate / (1.0 - rate) * nrm < newton_tol:
