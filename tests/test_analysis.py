@@ -121,3 +121,8 @@ def test_rigid_tip_of_a_real_run_is_the_analytical_value():
     np.testing.assert_allclose(ds.y.sel(point="A"), ds.rigid_y.sel(point="A"), atol=1e-5)
     # below resonance (f_F = 0.2 f_1) the tip moves in phase with A
     assert abs(an.phase_lag(ds)) < 10.0
+
+
+def test_poincare_of_a_run_that_ends_before_the_first_section_is_empty():
+    ds = synthetic(t_end=1.2, ramp_end=1.1)  # first multiple of 0.5 s after 1.1 s is 1.5 s
+    assert an.poincare(ds).sizes["section"] == 0

@@ -246,7 +246,10 @@ def poincare(ds: xr.Dataset, variables: tuple[str, ...] = ("y", "vy", "rigid_y",
     k1 = int(math.floor(t_last / period + 1e-9))
     ks = np.arange(k0, k1 + 1)
     ts = np.clip(ks * period, float(ds.time[0]), t_last)
-    sub = ds[list(variables)].interp(time=ts)
+    if ks.size == 0:  # the run ends before the first section
+        sub = ds[list(variables)].isel(time=slice(0, 0))
+    else:
+        sub = ds[list(variables)].interp(time=ts)
     sub = sub.rename({"time": "section"}).assign_coords(
         section=np.arange(ks.size), time=("section", ts), k=("section", ks)
     )

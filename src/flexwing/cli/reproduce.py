@@ -1,1 +1,63 @@
-"""``flexwing reproduce`` and ``flexwing animate`` (to be filled in: issue 3)."""
+"""``flexwing reproduce`` (the paper's figures, numbers and a report) and ``flexwing animate``."""
+
+from __future__ import annotations
+
+import shlex
+import sys
+
+import click
+
+from . import main, user_errors
+
+
+@main.command()
+@click.option("--out", "out", default="reproduction", show_default=True,
+              type=click.Path(file_okay=False), help="output folder")
+@click.option("--models", default="0,1,2,R,3", show_default=True,
+              help="comma-separated models of Table 2")
+@click.option("--variant", type=click.Choice(["published", "printed", "both"]), default="both",
+              show_default=True, help="stiffness: published (I = 8.0e-10, reproduces the paper), "
+              "printed (Table 1, I = 5.12e-10) or both")
+@click.option("--vector", type=click.Choice(["svg", "pdf", "none"]), default="svg", show_default=True,
+              help="vector format written next to each PNG")
+@click.option("--no-runs", is_flag=True, help="do not keep the runs' NetCDF files (OUT/runs/)")
+@click.option("--t-end", type=float, help="override every run's end time [s] (quick checks only: "
+              "the numbers are then not the paper's)")
+@click.option("--set", "sets", multiple=True, metavar="KEY=VALUE",
+              help="override a config key in every run (quick checks only)")
+@click.option("-q", "--quiet", is_flag=True, help="print only the final line")
+@user_errors
+def reproduce(out, models, variant, vector, no_runs, t_end, sets, quiet):
+    """Reproduce the paper's Figs. 3-6 and headline numbers; write OUT/report.html."""
+    from ..reproduce import reproduce as run_pipeline
+
+    overrides = list(sets) + ([f"simulation.t_end={t_end!r}"] if t_end is not None else [])
+    command = "flexwing " + " ".join(shlex.quote(a) for a in sys.argv[1:]) if sys.argv[1:] else "flexwing reproduce"
+    log = (lambda s: None) if quiet else click.echo
+    summary = run_pipeline(out=out, models=models, variant=variant, vector=vector,
+                           save_runs=not no_runs, overrides=overrides, command=command, log=log)
+    if quiet:
+        click.echo(f"wrote {out}/report.html in {summary['total_seconds']:.1f} s")
+
+
+@main.command()
+@click.argument("path", type=click.Path(exists=True, dir_okay=False))
+@click.option("--out", type=click.Path(dir_okay=False),
+              help="wing.gif or wing.mp4 (mp4 needs ffmpeg); default MODEL.mp4 if ffmpeg is "
+              "installed, else MODEL.gif")
+@click.option("--fps", type=int, default=25, show_default=True, help="frames per second")
+@click.option("--speed", type=float, default=0.5, show_default=True,
+              help="simulated seconds per second of animation")
+@click.option("--start", type=float, help="first time [s] (default: the start of the run)")
+@click.option("--end", type=float, help="last time [s] (default: the end of the run)")
+@click.option("--max-frames", type=int, default=400, show_default=True,
+              help="cap on the number of frames (the time step between frames grows)")
+@user_errors
+def animate(path, out, fps, speed, start, end, max_frames):
+    """Animate a result file: the deflected wing against the rigid wing over time."""
+    from ..animate import animate as make
+    from ..results import load
+
+    ds = load(path)
+    written = make(ds, out, fps=fps, speed=speed, start=start, end=end, max_frames=max_frames)
+    click.echo(f"wrote {written}")

@@ -116,6 +116,12 @@ def wing_shape(ds: xr.Dataset, index: int, samples_per_element: int = 12) -> tup
     return np.concatenate(xs), np.concatenate(ys)
 
 
+def steady(ds: xr.Dataset) -> xr.Dataset:
+    """The samples after the ramp, or the whole run if it ends before the ramp does."""
+    w = an.after_ramp(ds)
+    return w if w.sizes["time"] >= 2 else ds
+
+
 def point_handles(points=POINT_NAMES) -> list:
     return [Line2D([], [], color=POINT_COLORS[p], lw=2, label=p) for p in points]
 
@@ -143,7 +149,7 @@ def shade_ramp(ax, ds: xr.Dataset, normalised: bool = True, label: bool = True) 
                    label="smooth start $s(t)$" if label else None)
     s = stop_interval(ds)
     if s is not None:
-        ax.axvspan(s[0] * f, s[1] * f, facecolor="none", hatch="///", edgecolor="0.6", lw=0,
+        ax.axvspan(s[0] * f, s[1] * f, facecolor="none", hatch="//", edgecolor="0.8", lw=0,
                    zorder=0, label="smooth stop $1-s(t)$" if label else None)
 
 
@@ -166,7 +172,7 @@ def draw_phase(ax, ds: xr.Dataset, points=POINT_NAMES, poincare: bool = True) ->
     """Phase portrait (y~, ydot~) after the ramp; rigid-wing orbits dashed; Poincare points."""
     n = an.normalise(ds)
     n.attrs.update(ds.attrs)
-    w = an.after_ramp(n)
+    w = steady(n)
     # the rigid orbit repeats every cycle: draw one (the last), so that the dashes stay visible
     t_last = float(w.time[-1]) if w.sizes["time"] else 0.0
     periodic = float(ds.attrs.get("flapping_stops", 1e300)) > t_last
@@ -195,7 +201,7 @@ def phase_legend_handles(points=POINT_NAMES) -> list:
 
 def snapshot_indices(ds: xr.Dataset) -> tuple[int, int]:
     """Time indices (after the ramp) where the tip is highest and lowest."""
-    w = an.after_ramp(ds)
+    w = steady(ds)
     offset = ds.sizes["time"] - w.sizes["time"]
     yt = w.y.sel(point="T").values
     return offset + int(np.argmax(yt)), offset + int(np.argmin(yt))
@@ -204,7 +210,7 @@ def snapshot_indices(ds: xr.Dataset) -> tuple[int, int]:
 def draw_xy(ax, ds: xr.Dataset, points=POINT_NAMES, snapshots: bool = True) -> None:
     """Paths of the points in the xy plane after the ramp, and the wing at the two snapshots
     where the tip is highest and lowest against the equivalent rigid wing at the same times."""
-    w = an.after_ramp(ds)
+    w = steady(ds)
     for p in points:
         ax.plot(w.x.sel(point=p), w.y.sel(point=p), color=POINT_COLORS[p], lw=1.0)
     if snapshots:
