@@ -73,8 +73,9 @@ def animate(ds: xr.Dataset, out: str | Path | None = None, *, fps: int = 25, spe
         ax.set_xlabel("x [m]")
         ax.set_ylabel("y [m]")
         ax.plot(0, 0, "ko", ms=4)
-        for j, p in enumerate(points):  # faint paths of the points over the whole window
-            sel = slice(idx[0], idx[-1] + 1)
+        step = max(1, (idx[-1] - idx[0]) // 1500)  # faint paths, thinned: redrawn every frame
+        sel = slice(idx[0], idx[-1] + 1, step)
+        for j, p in enumerate(points):
             ax.plot(x[sel, j], y[sel, j], color=pr.POINT_COLORS.get(p, "0.5"), lw=0.6, alpha=0.35)
         (rigid,) = ax.plot([], [], color=pr.RIGID_COLOR, lw=2.4, solid_capstyle="round",
                            label="rigid wing (Eq. 1)")
@@ -82,12 +83,15 @@ def animate(ds: xr.Dataset, out: str | Path | None = None, *, fps: int = 25, spe
         (outer,) = ax.plot([], [], color=pr.WING_COLOR, lw=1.7, label="flexible wing")
         markers = [ax.plot([], [], "o", ms=6, mfc=pr.POINT_COLORS.get(p, "0.5"), mec="black",
                            mew=0.7, label=p, zorder=5)[0] for p in points]
-        title = ax.set_title("")
-        ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), frameon=False)
-        fig.tight_layout()
         f_f = float(ds.attrs.get("flapping_frequency_hz", 0.0))
         label = pr.model_label(ds)
 
+        def caption(i):
+            return f"{label}: t = {t[i]:.3f} s" + (f", $\\tilde t$ = {t[i] * f_f:.2f}" if f_f else "")
+
+        title = ax.set_title(caption(idx[-1]))
+        ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), frameon=False)
+        fig.tight_layout()
         def draw(k):
             i = idx[k]
             rigid.set_data([0.0, rx[i, -1]], [0.0, ry[i, -1]])
@@ -95,15 +99,17 @@ def animate(ds: xr.Dataset, out: str | Path | None = None, *, fps: int = 25, spe
             outer.set_data(*pr.wing_shape(ds, int(i)))
             for j, m in enumerate(markers):
                 m.set_data([x[i, j]], [y[i, j]])
-            title.set_text(f"{label}: t = {t[i]:.3f} s" + (f", t~ = {t[i] * f_f:.2f}" if f_f else ""))
+            title.set_text(caption(i))
             return [rigid, inner, outer, title, *markers]
 
-        anim = animation.FuncAnimation(fig, draw, frames=len(idx), blit=False)
         if suffix == ".gif":
             writer = animation.PillowWriter(fps=fps)
         else:
             writer = animation.FFMpegWriter(fps=fps, codec="libx264", extra_args=["-pix_fmt", "yuv420p"])
         out.parent.mkdir(parents=True, exist_ok=True)
-        anim.save(str(out), writer=writer, dpi=dpi)
+        with writer.saving(fig, str(out), dpi):  # one draw per frame (FuncAnimation draws ~3)
+            for k in range(len(idx)):
+                draw(k)
+                writer.grab_frame()
         plt.close(fig)
     return out
