@@ -1,0 +1,222 @@
+"""Sweep figures: ``resonance`` (tip amplitude against frequency) and ``map`` (a heat map).
+
+Both take a sweep store opened as a Dataset (:func:`flexwing.sweep.open_sweep`, or
+``flexwing.plots.open_any``); points that failed are marked with a cross, points still pending
+are left blank.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+import xarray as xr
+
+from ..config import ConfigError
+from . import plot_kind
+
+_FREQ_KEYS = ("flapping.frequency_ratio", "flapping.frequency_hz")
+_LABELS = {
+    "flapping.frequency_ratio": "flapping frequency ratio $f_F/f_1$",
+    "flapping.frequency_hz": "flapping frequency $f_F$ [Hz]",
+    "flapping.amplitude_deg": "flapping amplitude $a_F$ [deg]",
+}
+
+
+def _axes(ds: xr.Dataset) -> list[tuple[str, str]]:
+    """[(dimension, config key)] of a sweep Dataset."""
+    if "sweep_dims" not in ds.attrs or "status" not in ds:
+        raise ConfigError("not a sweep store (no sweep_dims attribute or status variable); "
+                          "make one with flexwing sweep")
+    dims = json.loads(ds.attrs["sweep_dims"])
+    keys = json.loads(ds.attrs["sweep_keys"])
+    return list(zip(dims, keys))
+
+
+def _title(ds: xr.Dataset) -> str:
+    """The model's name and the fixed overrides of the sweep (its --set), e.g.
+    ``model-1 (simulation.elastic=exact)``."""
+    name = ds.attrs.get("model", "")
+    try:
+        from ..config import load_config
+        from ..sweep import _flatten
+
+        definition = json.loads(ds.attrs["sweep_definition"])
+        base = _flatten(definition["base"])
+        model = _flatten(load_config(ds.attrs["source"]).model_dump(exclude_none=True))
+        varied = {a["key"] for a in definition["axes"]}
+        skip = {"name", "description", "simulation.t_end", *varied}
+        sets = [f"{k}={v}" for k, v in base.items() if k not in skip and model.get(k) != v]
+    except Exception:  # noqa: BLE001 - a title is not worth failing for
+        sets = []
+    return name + (f" ({', '.join(sets)})" if sets else "")
+
+
+def _label(dim: str, key: str) -> str:
+    return _LABELS.get(key, key)
+
+
+def _default(ds: xr.Dataset, out, kind: str) -> Path:
+    if out is not None:
+        return Path(out)
+    return Path(f"sweep-{ds.attrs.get('model', 'model')}-{kind}.png")
+
+
+def _f1(ds: xr.Dataset) -> tuple[float, float]:
+    f1 = float(np.nanmedian(ds.f1_hz.values)) if np.isfinite(ds.f1_hz.values).any() else math.nan
+    f2 = float(np.nanmedian(ds.f2_hz.values)) if np.isfinite(ds.f2_hz.values).any() else math.nan
+    return f1, f2
+
+
+def _mark_modes(ax, f1: float, f2: float, ratio: bool, xmax: float) -> None:
+    """Vertical lines at f_1 and f_2 (or an arrow at the edge for one beyond the axis)."""
+    trans = ax.get_xaxis_transform()
+    for n, f in ((1, f1), (2, f2)):
+        if not math.isfinite(f):
+            continue
+        x = f / f1 if ratio else f
+        text = f"$f_{n}$ = {f:.2f} Hz" + (f" ({x:.2f} $f_1$)" if ratio and n > 1 else "")
+        box = {"facecolor": "white", "alpha": 0.8, "edgecolor": "none", "pad": 1.5}
+        if x <= xmax:
+            ax.axvline(x, color="0.3", ls=":", lw=1.3, zorder=1)
+            ax.text(x, 0.97, text, transform=trans, rotation=90, va="top", ha="right",
+                    fontsize=8.5, color="0.2", bbox=box, zorder=5)
+        else:
+            ax.annotate(text + r" (beyond the axis) $\rightarrow$", xy=(0.99, 0.97),
+                        xycoords="axes fraction", ha="right", va="top", fontsize=8.5,
+                        color="0.2", bbox=box, zorder=5)
+
+
+def _frequency_axis(ds: xr.Dataset):
+    axes = _axes(ds)
+    freq = [(d, k) for d, k in axes if k in _FREQ_KEYS]
+    if not freq:
+        raise ConfigError("--kind resonance needs a sweep that varies flapping.frequency_ratio "
+                          f"or flapping.frequency_hz; this one varies "
+                          f"{', '.join(k for _, k in axes)}")
+    return freq[0], [(d, k) for d, k in axes if k not in _FREQ_KEYS]
+
+
+def _figure(size=(8.5, 4.8)):
+    from matplotlib.figure import Figure
+
+    fig = Figure(figsize=size, layout="constrained")
+    return fig, fig.add_subplot()
+
+
+@plot_kind("resonance")
+def resonance(ds: xr.Dataset, out=None) -> Path:
+    """Tip peak-to-peak height after the ramp against f_F/f_1, one curve per value of the
+    other varied key (e.g. the amplitude), the rigid wing dashed, f_1 and f_2 marked."""
+    (fdim, fkey), others = _frequency_axis(ds)
+    if len(others) > 1:
+        raise ConfigError("--kind resonance takes a frequency key and at most one other varied "
+                          f"key; this sweep varies {', '.join(k for _, k in _axes(ds))} "
+                          "(use --kind map for two keys)")
+    f1, f2 = _f1(ds)
+    ratio = fkey == "flapping.frequency_ratio"
+    fig, ax = _figure()
+    import matplotlib as mpl
+
+    groups = [(None, ds)] if not others else [
+        (ds[others[0][0]].values[i], ds.isel({others[0][0]: i}))
+        for i in range(ds.sizes[others[0][0]])]
+    from matplotlib.lines import Line2D
+
+    colors = mpl.colormaps["viridis"](np.linspace(0.0, 0.85, max(len(groups), 1)))
+    if len(groups) == 1:
+        colors = ["tab:blue"]
+    handles = []
+    failed_x = []
+    for (value, sub), color in zip(groups, colors):
+        x = sub[fdim].values.astype(float)
+        ok = sub.status.values == "ok"
+        y = np.where(ok, sub.tip_peak_to_peak.values, np.nan)
+        yr = sub.rigid_tip_peak_to_peak.values[ok]
+        ax.plot(x, y, "o-", ms=3.5, lw=1.6, color=color)
+        ax.plot(x[ok], yr, "--", lw=1.2, color=color, alpha=0.85)  # (frequency-independent)
+        if value is not None:
+            unit = "°" if others[0][1] == "flapping.amplitude_deg" else ""
+            name = "$a_F$" if others[0][1] == "flapping.amplitude_deg" else others[0][0]
+            handles.append(Line2D([], [], color=color, marker="o", ms=3.5, lw=1.6,
+                                  label=f"{name} = {value:g}{unit}"))
+        failed_x.append((x[sub.status.values == "failed"], color))
+    handles.append(Line2D([], [], color="k", lw=1.6, marker="o", ms=3.5, label="flexible wing"))
+    handles.append(Line2D([], [], color="k", lw=1.2, ls="--", label="rigid wing"))
+    if any(fx.size for fx, _ in failed_x):  # a row of crosses per curve along the bottom
+        for k, (fx, color) in enumerate(failed_x):
+            ax.plot(fx, np.full(fx.size, 0.02 + 0.035 * k), "x", color=color, ms=6, mew=1.5,
+                    transform=ax.get_xaxis_transform(), clip_on=False, ls="none")
+        handles.append(Line2D([], [], color="0.3", marker="x", ms=6, mew=1.5, ls="none",
+                              label="failed (diverged)"))
+    x_all = ds[fdim].values.astype(float)
+    ax.set_xlim(0.0, max(x_all.max() * 1.03, x_all.max() + 0.05))
+    ax.set_ylim(bottom=0.0)
+    _mark_modes(ax, f1, f2, ratio, ax.get_xlim()[1])
+    ax.set_xlabel(_label(fdim, fkey))
+    ax.set_ylabel("tip peak-to-peak height after the ramp [m]")
+    if ratio and math.isfinite(f1):
+        top = ax.secondary_xaxis("top", functions=(lambda r: r * f1, lambda f: f / f1))
+        top.set_xlabel("$f_F$ [Hz]")
+    ax.set_title(f"{_title(ds)}: frequency response of the tip "
+                 f"({int((ds.status.values == 'ok').sum())} of {ds.status.size} points ok)",
+                 fontsize=10)
+    ax.grid(True, alpha=0.3)
+    fig.legend(handles=handles, fontsize=8, loc="outside right upper")
+    path = _default(ds, out, "resonance")
+    fig.savefig(path, dpi=150)
+    return path
+
+
+def _edges(values: np.ndarray) -> np.ndarray:
+    v = values.astype(float)
+    if v.size == 1:
+        return np.array([v[0] - 0.5, v[0] + 0.5])
+    mid = 0.5 * (v[1:] + v[:-1])
+    return np.concatenate([[v[0] - (mid[0] - v[0])], mid, [v[-1] + (v[-1] - mid[-1])]])
+
+
+@plot_kind("map")
+def heat_map(ds: xr.Dataset, out=None, variable: str = "tip_peak_to_peak") -> Path:
+    """Heat map of the tip peak-to-peak height over a two-key sweep (frequency along x when
+    it is one of the keys); failed points crossed, pending points blank."""
+    axes = _axes(ds)
+    if len(axes) != 2:
+        raise ConfigError(f"--kind map needs a sweep over two keys; this one varies "
+                          f"{', '.join(k for _, k in axes)}"
+                          + (" (use --kind resonance)" if len(axes) == 1 else ""))
+    if any(k in _FREQ_KEYS for _, k in axes[1:]) and axes[0][1] not in _FREQ_KEYS:
+        axes = axes[::-1]
+    (xd, xk), (yd, yk) = axes
+    z = ds[variable].where(ds.status == "ok").transpose(yd, xd)
+    numeric = [np.issubdtype(ds[d].dtype, np.number) for d in (xd, yd)]
+    xs = ds[xd].values if numeric[0] else np.arange(ds.sizes[xd])
+    ys = ds[yd].values if numeric[1] else np.arange(ds.sizes[yd])
+    fig, ax = _figure((7.5, 5.0))
+    mesh = ax.pcolormesh(_edges(np.asarray(xs)), _edges(np.asarray(ys)), z.values,
+                         cmap="magma", shading="flat")
+    cb = fig.colorbar(mesh, ax=ax)
+    units = ds[variable].attrs.get("units", "")
+    cb.set_label(f"{ds[variable].attrs.get('long_name', variable)} [{units}]", fontsize=8.5)
+    failed = (ds.status == "failed").transpose(yd, xd).values
+    if failed.any():
+        jj, ii = np.nonzero(failed)
+        ax.plot(np.asarray(xs, float)[ii], np.asarray(ys, float)[jj], "x", color="deepskyblue",
+                ms=6, mew=1.5, ls="none")
+    if not numeric[0]:
+        ax.set_xticks(xs, [str(v) for v in ds[xd].values])
+    if not numeric[1]:
+        ax.set_yticks(ys, [str(v) for v in ds[yd].values])
+    if xk in _FREQ_KEYS:
+        f1, f2 = _f1(ds)
+        _mark_modes(ax, f1, f2, xk == "flapping.frequency_ratio", ax.get_xlim()[1])
+    ax.set_xlabel(_label(xd, xk))
+    ax.set_ylabel(_label(yd, yk))
+    ax.set_title(f"{_title(ds)}: {ds[variable].attrs.get('long_name', variable)}"
+                 + ("   (× failed; blank: no value)" if failed.any() or np.isnan(z.values).any()
+                    else ""), fontsize=10)
+    path = _default(ds, out, "map")
+    fig.savefig(path, dpi=150)
+    return path

@@ -1,0 +1,711 @@
+"""Parameter sweeps: a grid of configurations, run in parallel, stored incrementally (Zarr).
+
+A sweep is a base model (a preset or a TOML file, with ``--set`` overrides) and one
+:class:`Axis` per varied config key. Every point of the grid is one :func:`flexwing.simulate`
+run, reduced to a few numbers by :mod:`flexwing.analysis` (:data:`METRICS`).
+
+* :func:`parse_vary` reads ``KEY=SPEC``: ``start:stop:count`` (``count`` values, linearly
+  spaced, ends included) or a comma list (``5,15,25``; words such as ``exact`` are strings).
+* :class:`Sweep` validates every point's configuration before anything runs, so a bad key or
+  value fails at once with a :class:`~flexwing.ConfigError` naming it.
+* :class:`SweepStore` is a Zarr (format 2) directory with one dimension per varied key. It is
+  created complete (every point ``pending``) and each finished point is written into it as
+  soon as it arrives: its numbers first, then ``completed_at``, then ``status`` (``ok`` or
+  ``failed``, with ``message``). Zarr writes each chunk atomically, so an interrupted sweep
+  loses only the points that were running. The sweep's definition is kept in the store's attrs;
+  running the same sweep again computes only the points that are still pending, and a
+  different sweep is refused rather than mixed in.
+* :func:`run_sweep` runs the pending points: in this process (``workers=1``), on a local
+  process pool (``workers=N``, default all cores) or on an existing dask.distributed cluster
+  (``scheduler="tcp://HOST:PORT"``).
+
+Duration: unless the sweep sets ``simulation.t_end`` (``--t-end``, ``--set`` or ``--vary``),
+every point runs for the default of its own frequency, ramp + 5 flapping cycles (RF: stop +
+2 s); a ``t_end`` in the model file is dropped, since it was chosen for one frequency.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import math
+import os
+import shutil
+import socket
+import time
+import traceback
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Callable, Iterable, Iterator
+
+import numpy as np
+
+from .config import Config, ConfigError, apply_overrides, load_config, parse_override, validate
+
+#: Store layout version (attrs ``flexwing_sweep_format``).
+FORMAT = 1
+
+#: Per-point metrics: name -> (units, description). Each is the function of the same name
+#: in :mod:`flexwing.analysis` applied to the point's result Dataset.
+METRICS: dict[str, tuple[str, str]] = {
+    "tip_peak_to_peak": ("m", "peak-to-peak height of the tip T after the ramp"),
+    "max_tip_height": ("m", "maximum height of the tip T after the ramp"),
+    "rigid_tip_peak_to_peak": ("m", "peak-to-peak height of the rigid wing's tip after the ramp"),
+    "rigid_max_tip_height": ("m", "maximum height of the rigid wing's tip after the ramp"),
+    "peak_torque": ("N m", "peak |joint torque| after the ramp"),
+    "mean_power": ("W", "mean joint power over the whole cycles after the ramp"),
+    "work_per_cycle": ("J", "actuator work per flapping cycle after the ramp"),
+    "peak_energy": ("J", "peak mechanical energy after the ramp"),
+    "phase_lag": ("deg", "phase lag of the tip T behind A (fundamental, after the ramp)"),
+}
+
+#: Other per-point numbers: name -> (units, description).
+EXTRAS: dict[str, tuple[str, str]] = {
+    "f1_hz": ("Hz", "first bending frequency of the point's mesh"),
+    "f2_hz": ("Hz", "second bending frequency of the point's mesh"),
+    "flapping_frequency_hz": ("Hz", "flapping frequency f_F"),
+    "t_end": ("s", "end time of the run"),
+    "failed_at": ("s", "simulated time at which a failed run stopped (nan if ok)"),
+    "wall_seconds": ("s", "wall time of the point (modal analysis, run, metrics)"),
+    "completed_at": ("s", "Unix time at which the point was finished"),
+}
+
+#: Text per point: name -> (numpy dtype, description).
+TEXTS: dict[str, tuple[str, str]] = {
+    "status": ("<U7", "pending, ok or failed"),
+    "message": ("<U400", "why the point failed (empty if ok)"),
+    "worker": ("<U80", "host:pid of the process that computed the point"),
+}
+
+PENDING, OK, FAILED = "pending", "ok", "failed"
+_FREQUENCY_KEYS = ("flapping.frequency_ratio", "flapping.frequency_hz")
+
+
+class SweepError(RuntimeError):
+    """The sweep could not be completed (points that could not be run stay pending)."""
+
+
+# --- axes --------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class Axis:
+    """One varied config key and its values (Python scalars)."""
+
+    key: str
+    values: tuple
+    spec: str = ""
+
+    @property
+    def section(self) -> str:
+        return self.key.split(".")[0]
+
+    @property
+    def field(self) -> str:
+        return self.key.split(".")[-1]
+
+
+def _number(text: str, what: str) -> float | int:
+    _, value = parse_override(f"v={text}")
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise ConfigError(f"{what}: {text!r} is not a number")
+    if not math.isfinite(value):
+        raise ConfigError(f"{what}: {text!r} is not a finite number")
+    return value
+
+
+def parse_spec(key: str, spec: str) -> tuple:
+    """The values of ``start:stop:count`` (linear, ends included) or of a comma list."""
+    where = f"--vary {key}={spec}"
+    spec = spec.strip()
+    if not spec:
+        raise ConfigError(f"{where}: no values; use start:stop:count (e.g. 0.1:2.0:40) "
+                          "or a comma list (e.g. 5,15,25)")
+    if ":" in spec:
+        parts = [p.strip() for p in spec.split(":")]
+        if len(parts) != 3 or not all(parts):
+            raise ConfigError(f"{where}: a range is start:stop:count with three parts, "
+                              "e.g. 0.1:2.0:40")
+        start = _number(parts[0], f"{where}: start")
+        stop = _number(parts[1], f"{where}: stop")
+        count = _number(parts[2], f"{where}: count")
+        if not isinstance(count, int) or count < 2:
+            raise ConfigError(f"{where}: count = {parts[2]!r} must be an integer >= 2 "
+                              "(for a single value write just the value)")
+        if start == stop:
+            raise ConfigError(f"{where}: start and stop are equal; give a single value instead")
+        values = np.linspace(start, stop, count)
+        if (isinstance(start, int) and isinstance(stop, int)
+                and (stop - start) % (count - 1) == 0):
+            return tuple(int(round(v)) for v in values)
+        return tuple(float(v) for v in values)
+    items = [p.strip() for p in spec.split(",")]
+    if not all(items):
+        raise ConfigError(f"{where}: empty item in the comma list")
+    values = []
+    for item in items:
+        _, value = parse_override(f"v={item}")
+        if isinstance(value, float) and not math.isfinite(value):
+            raise ConfigError(f"{where}: {item!r} is not a finite number")
+        if isinstance(value, (list, dict)):
+            raise ConfigError(f"{where}: {item!r} is not a scalar")
+        values.append(value)
+    numeric = [isinstance(v, (int, float)) and not isinstance(v, bool) for v in values]
+    if any(numeric) and not all(numeric):
+        raise ConfigError(f"{where}: mixes numbers and words")
+    if all(numeric) and any(isinstance(v, float) for v in values):
+        values = [float(v) for v in values]
+    if len(set(values)) != len(values):
+        raise ConfigError(f"{where}: a value is repeated")
+    return tuple(values)
+
+
+def _config_field(key: str) -> None:
+    """Raise a :class:`ConfigError` unless ``key`` names a config field (section.field)."""
+    parts = key.split(".")
+    if len(parts) != 2 or not all(parts):
+        sections = [n for n, f in Config.model_fields.items() if _section_model(f.annotation)]
+        raise ConfigError(f"--vary {key!r}: expected section.field, e.g. "
+                          f"flapping.frequency_ratio (sections: {', '.join(sections)})")
+    section, name = parts
+    info = Config.model_fields.get(section)
+    model = _section_model(info.annotation) if info is not None else None
+    if model is None:
+        sections = [n for n, f in Config.model_fields.items() if _section_model(f.annotation)]
+        raise ConfigError(f"--vary {key}: unknown section {section!r}; "
+                          f"allowed: {', '.join(sections)}")
+    if name not in model.model_fields:
+        raise ConfigError(f"--vary {key}: unknown key {name!r} in [{section}]; "
+                          f"allowed: {', '.join(model.model_fields)}")
+
+
+def _section_model(annotation):
+    try:
+        from pydantic import BaseModel
+
+        return annotation if isinstance(annotation, type) and issubclass(annotation, BaseModel) \
+            else None
+    except TypeError:
+        return None
+
+
+def parse_vary(item: str) -> Axis:
+    """``'flapping.frequency_ratio=0.1:2.0:40'`` -> :class:`Axis`."""
+    if "=" not in item:
+        raise ConfigError(f"--vary {item!r}: expected KEY=SPEC, e.g. "
+                          "flapping.frequency_ratio=0.1:2.0:40 or flapping.amplitude_deg=5,15,25")
+    key, spec = item.split("=", 1)
+    key = key.strip()
+    _config_field(key)
+    return Axis(key, parse_spec(key, spec), spec.strip())
+
+
+def dimension_names(axes: Iterable[Axis]) -> list[str]:
+    """Dimension names: the field name (``frequency_ratio``), or ``section_field`` if two
+    varied keys share a field name."""
+    axes = list(axes)
+    fields = [a.field for a in axes]
+    return [a.field if fields.count(a.field) == 1 else a.key.replace(".", "_") for a in axes]
+
+
+# --- the sweep ---------------------------------------------------------------------------
+
+
+def _flatten(d: dict, prefix: str = "") -> dict:
+    out = {}
+    for k, v in d.items():
+        if isinstance(v, dict):
+            out.update(_flatten(v, f"{prefix}{k}."))
+        else:
+            out[f"{prefix}{k}"] = v
+    return out
+
+
+@dataclass
+class Sweep:
+    """A validated sweep: base configuration, axes and the configuration of every point.
+
+    ``model`` is a preset name or a TOML path, ``sets`` fixed ``KEY=VALUE`` overrides, ``axes``
+    :class:`Axis` objects or ``KEY=SPEC`` strings, ``t_end`` an optional end time for every point.
+    """
+
+    model: str
+    axes: list
+    sets: tuple = ()
+    t_end: float | None = None
+    base: dict = field(init=False)
+    configs: dict = field(init=False, repr=False)
+
+    def __post_init__(self):
+        self.model = str(self.model)
+        self.axes = [a if isinstance(a, Axis) else parse_vary(a) for a in self.axes]
+        if not self.axes:
+            raise ConfigError("a sweep needs at least one --vary KEY=SPEC")
+        keys = [a.key for a in self.axes]
+        for k in keys:
+            if keys.count(k) > 1:
+                raise ConfigError(f"--vary {k}: given twice")
+        if len(set(keys) & set(_FREQUENCY_KEYS)) > 1:
+            raise ConfigError("--vary: vary only one of flapping.frequency_ratio and "
+                              "flapping.frequency_hz")
+        set_keys = [".".join(parse_override(s)[0]) for s in self.sets]
+        both = sorted(set(set_keys) & set(keys))
+        if both:
+            raise ConfigError(f"--set and --vary both give {', '.join(both)}")
+        if self.t_end is not None:
+            if not (isinstance(self.t_end, (int, float)) and math.isfinite(self.t_end)
+                    and self.t_end > 0):
+                raise ConfigError(f"--t-end = {self.t_end!r}: must be a finite number > 0")
+            if "simulation.t_end" in keys or "simulation.t_end" in set_keys:
+                raise ConfigError("--t-end and simulation.t_end in --vary/--set: give one")
+        base_config = load_config(self.model, list(self.sets))
+        base = base_config.model_dump(exclude_none=True)
+        if self.t_end is not None:
+            base["simulation"]["t_end"] = float(self.t_end)
+        elif "simulation.t_end" not in set_keys:
+            base["simulation"].pop("t_end", None)  # ramp + 5 cycles of each point's frequency
+        self.base = base
+        self.configs = {}
+        for index in np.ndindex(*self.shape):
+            over = {a.key: a.values[i] for a, i in zip(self.axes, index)}
+            data = apply_overrides(base, over)
+            try:
+                self.configs[index] = validate(data, "sweep")
+            except ConfigError as exc:
+                point = ", ".join(f"{k}={v!r}" for k, v in over.items())
+                raise ConfigError(f"sweep point {point}: "
+                                  f"{str(exc).removeprefix('sweep: ')}") from None
+
+    @property
+    def dims(self) -> list[str]:
+        return dimension_names(self.axes)
+
+    @property
+    def shape(self) -> tuple[int, ...]:
+        return tuple(len(a.values) for a in self.axes)
+
+    @property
+    def size(self) -> int:
+        return int(np.prod(self.shape))
+
+    def point(self, index: tuple[int, ...]) -> dict:
+        """``{key: value}`` of the point at ``index``."""
+        return {a.key: a.values[i] for a, i in zip(self.axes, index)}
+
+    def definition(self) -> dict:
+        """What identifies the sweep (kept in the store, compared on resume): the resolved base
+        configuration (not the path it came from, nor its description) and the axes."""
+        return {
+            "format": FORMAT,
+            "base": {k: v for k, v in self.base.items() if k != "description"},
+            "axes": [{"key": a.key, "values": list(a.values)} for a in self.axes],
+        }
+
+    def definition_json(self) -> str:
+        return json.dumps(self.definition(), sort_keys=True)
+
+    @property
+    def sweep_id(self) -> str:
+        return hashlib.sha256(self.definition_json().encode()).hexdigest()[:16]
+
+
+def describe_difference(stored: dict, requested: dict) -> str:
+    """A short human description of how two sweep definitions differ."""
+    out = []
+    sa = [(a["key"], a["values"]) for a in stored.get("axes", [])]
+    ra = [(a["key"], a["values"]) for a in requested.get("axes", [])]
+    if [k for k, _ in sa] != [k for k, _ in ra]:
+        out.append(f"varied keys {[k for k, _ in sa]} -> {[k for k, _ in ra]}")
+    else:
+        for (k, sv), (_, rv) in zip(sa, ra):
+            if sv != rv:
+                out.append(f"values of {k}: {_short(sv)} -> {_short(rv)}")
+    fs, fr = _flatten(stored.get("base", {})), _flatten(requested.get("base", {}))
+    for k in sorted(set(fs) | set(fr)):
+        if fs.get(k) != fr.get(k):
+            out.append(f"{k} {fs.get(k, '(default)')!r} -> {fr.get(k, '(default)')!r}")
+    if stored.get("format") != requested.get("format"):
+        out.append(f"store format {stored.get('format')} -> {requested.get('format')}")
+    return "; ".join(out) or "the definitions differ"
+
+
+def _short(values: list) -> str:
+    if len(values) <= 4:
+        return "[" + ", ".join(f"{v:g}" if isinstance(v, float) else str(v) for v in values) + "]"
+    return f"{len(values)} values {values[0]:g}..{values[-1]:g}" if all(
+        isinstance(v, (int, float)) for v in values) else f"{len(values)} values"
+
+
+# --- one point (runs in a worker process) -----------------------------------------------------
+
+
+def run_point(config: dict) -> dict:
+    """Simulate one point and reduce it to :data:`METRICS` and :data:`EXTRAS`.
+
+    Top level and pure so that it pickles (process pools, dask). Never raises for a point
+    that fails: a diverging run (or any other error) comes back with status ``failed`` and the
+    message.
+    """
+    start = time.perf_counter()
+    out: dict[str, Any] = {k: math.nan for k in (*METRICS, *EXTRAS)}
+    out["worker"] = f"{socket.gethostname()}:{os.getpid()}"
+    try:
+        from . import analysis
+        from .integrate import SimulationError
+        from .modal import modal_analysis
+        from .simulate import simulate
+
+        cfg = validate(config, "sweep")
+        bending = modal_analysis(cfg.wing_model()).bending(2)
+        out["f1_hz"], out["f2_hz"] = float(bending[0]), float(bending[1])
+        out["flapping_frequency_hz"] = float(cfg.flapping_frequency(out["f1_hz"]))
+        out["t_end"] = float(cfg.end_time(out["f1_hz"]))
+        try:
+            ds = simulate(cfg)
+        except SimulationError as exc:
+            out.update(status=FAILED, message=str(exc), failed_at=float(exc.time))
+        else:
+            for name in METRICS:
+                out[name] = float(getattr(analysis, name)(ds))
+            out.update(status=OK, message="")
+    except Exception as exc:  # noqa: BLE001 - a point's failure must not stop the sweep
+        last = traceback.extract_tb(exc.__traceback__)[-1:]
+        where = f" ({Path(last[0].filename).name}:{last[0].lineno})" if last else ""
+        out.update(status=FAILED, message=f"{type(exc).__name__}: {exc}{where}")
+    out["wall_seconds"] = time.perf_counter() - start
+    return out
+
+
+# --- the store ---------------------------------------------------------------------------
+
+
+def _zarr():
+    try:
+        import zarr
+    except ModuleNotFoundError:  # pragma: no cover - optional dependency
+        raise ConfigError("sweeps need zarr: pip install 'flexwing[sweep]'") from None
+    return zarr
+
+
+class SweepStore:
+    """The Zarr directory of a sweep; see the module docstring for the layout."""
+
+    def __init__(self, path: str | Path, sweep: Sweep):
+        self.path = Path(path)
+        self.sweep = sweep
+        self._group = None
+
+    # creation and checks
+    @classmethod
+    def open(cls, path: str | Path, sweep: Sweep, create: bool = True) -> "SweepStore":
+        """Open the store of ``sweep`` at ``path``, creating it if absent (and ``create``);
+        refuse a store that holds another sweep or is not a sweep store."""
+        store = cls(path, sweep)
+        p = store.path
+        if p.exists() and not p.is_dir():
+            raise ConfigError(f"--out {p}: exists and is not a directory (a sweep store is a "
+                              "Zarr directory)")
+        if p.is_dir() and any(p.iterdir()):
+            store._check()
+        elif create:
+            store._create()
+        return store
+
+    @property
+    def exists(self) -> bool:
+        return self.path.is_dir() and any(self.path.iterdir())
+
+    def _attrs(self) -> dict:
+        zarr = _zarr()
+        try:
+            return dict(zarr.open_group(str(self.path), mode="r", zarr_format=2).attrs)
+        except Exception:  # noqa: BLE001
+            return {}
+
+    def _check(self) -> None:
+        attrs = self._attrs()
+        if "sweep_definition" not in attrs:
+            raise ConfigError(f"--out {self.path}: exists and is not a flexwing sweep store; "
+                              "choose another path or delete it")
+        stored = json.loads(attrs["sweep_definition"])
+        requested = json.loads(self.sweep.definition_json())
+        if stored != requested:
+            diff = describe_difference(stored, requested)
+            raise ConfigError(
+                f"--out {self.path} holds a different sweep ({diff}); "
+                "rerun with the same model, --set, --t-end and --vary to resume it, or choose "
+                "another --out"
+            )
+
+    def template(self):
+        """The Dataset of a sweep with every point pending."""
+        import xarray as xr
+
+        sw = self.sweep
+        dims, shape = sw.dims, sw.shape
+        coords = {}
+        for dim, axis in zip(dims, sw.axes):
+            coords[dim] = xr.Variable(dim, np.asarray(axis.values),
+                                      {"config_key": axis.key, "spec": axis.spec})
+        data = {}
+        for name, (units, desc) in {**METRICS, **EXTRAS}.items():
+            data[name] = xr.Variable(dims, np.full(shape, np.nan),
+                                     {"units": units, "long_name": desc})
+        for name, (dtype, desc) in TEXTS.items():
+            fill = PENDING if name == "status" else ""
+            data[name] = xr.Variable(dims, np.full(shape, fill, dtype=dtype), {"long_name": desc})
+        base_cfg = validate(sw.base, "sweep")
+        attrs = {
+            "title": f"flexwing sweep of {base_cfg.name}",
+            "flexwing_sweep_format": FORMAT,
+            "model": base_cfg.name,
+            "source": sw.model,
+            "sweep_id": sw.sweep_id,
+            "sweep_definition": sw.definition_json(),
+            "sweep_keys": json.dumps([a.key for a in sw.axes]),
+            "sweep_dims": json.dumps(dims),
+            "base_config_toml": base_cfg.to_toml(),
+            "t_end_rule": ("simulation.t_end" if "t_end" in sw.base["simulation"]
+                           or "simulation.t_end" in [a.key for a in sw.axes]
+                           else "ramp + 5 flapping cycles (RF: stop + 2 s)"),
+            "created": time.strftime("%Y-%m-%dT%H:%M:%S%z"),
+        }
+        from . import __version__
+
+        attrs["flexwing_version"] = __version__
+        return xr.Dataset(data, coords=coords, attrs=attrs)
+
+    def _chunks(self) -> tuple[int, ...]:
+        shape = self.sweep.shape
+        return (1,) * (len(shape) - 1) + (shape[-1],)
+
+    def _create(self) -> None:
+        ds = self.template()
+        enc = {name: {"chunks": self._chunks()} for name in ds.data_vars}
+        # write next to the target, then rename: a store is either complete or absent
+        tmp = self.path.with_name(f".{self.path.name}.tmp-{os.getpid()}")
+        shutil.rmtree(tmp, ignore_errors=True)
+        tmp.parent.mkdir(parents=True, exist_ok=True)
+        ds.to_zarr(str(tmp), mode="w", zarr_format=2, consolidated=True, encoding=enc)
+        if self.path.is_dir():
+            self.path.rmdir()  # empty (checked by open)
+        os.replace(tmp, self.path)
+
+    # reading and writing
+    @property
+    def group(self):
+        if self._group is None:
+            self._group = _zarr().open_group(str(self.path), mode="r+", zarr_format=2)
+        return self._group
+
+    def status(self) -> np.ndarray:
+        """``status`` of every point (array of str, the sweep's shape)."""
+        return np.asarray(self.group["status"][...])
+
+    def pending(self, retry_failed: bool = False) -> list[tuple[int, ...]]:
+        st = self.status()
+        todo = (st != OK) & (st != FAILED) if not retry_failed else (st != OK)
+        return [tuple(int(i) for i in idx) for idx in np.argwhere(todo)]
+
+    def write(self, index: tuple[int, ...], result: dict) -> None:
+        """Write one point; ``status`` last, so a point is done only once all is written."""
+        g = self.group
+        for name in (*METRICS, *EXTRAS):
+            if name != "completed_at":
+                g[name][index] = float(result.get(name, math.nan))
+        g["message"][index] = str(result.get("message", ""))[: int(TEXTS["message"][0][2:])]
+        g["worker"][index] = str(result.get("worker", ""))[: int(TEXTS["worker"][0][2:])]
+        g["completed_at"][index] = time.time()
+        g["status"][index] = result["status"]
+
+    def load(self):
+        """The whole store as an in-memory Dataset."""
+        return open_sweep(self.path)
+
+
+def open_sweep(path: str | Path):
+    """A sweep store as an in-memory xarray Dataset."""
+    import xarray as xr
+
+    return xr.open_zarr(str(path), consolidated=True).load()
+
+
+# --- executors ---------------------------------------------------------------------------
+
+
+def _serial(tasks) -> Iterator[tuple[tuple, dict | BaseException]]:
+    for index, config in tasks:
+        yield index, run_point(config)
+
+
+def _ignore_sigint() -> None:
+    """Pool initializer: Ctrl-C is the driver's to handle (it terminates the workers)."""
+    import signal
+
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
+def _pool(tasks, workers: int) -> Iterator[tuple[tuple, dict | BaseException]]:
+    import multiprocessing
+    from concurrent.futures import ProcessPoolExecutor, as_completed
+
+    ex = ProcessPoolExecutor(max_workers=workers, initializer=_ignore_sigint,
+                             mp_context=multiprocessing.get_context("spawn"))
+    finished = False
+    try:
+        futures = {ex.submit(run_point, config): index for index, config in tasks}
+        for fut in as_completed(futures):
+            exc = fut.exception()
+            yield futures[fut], (exc if exc is not None else fut.result())
+        finished = True
+    finally:
+        if finished:
+            ex.shutdown(wait=True)
+        else:  # interrupted: the running points are lost anyway (they stay pending)
+            procs = list((getattr(ex, "_processes", None) or {}).values())
+            ex.shutdown(wait=False, cancel_futures=True)
+            for proc in procs:
+                proc.terminate()
+
+
+def connect(address: str, timeout: float = 10.0):
+    """A dask.distributed Client on the scheduler at ``address`` (a clear error otherwise)."""
+    try:
+        from distributed import Client
+    except ModuleNotFoundError:  # pragma: no cover
+        raise ConfigError("--scheduler needs dask.distributed: pip install 'flexwing[sweep]'") \
+            from None
+    try:
+        return Client(address, timeout=f"{timeout}s", set_as_default=False)
+    except (OSError, TimeoutError, ValueError) as exc:
+        raise ConfigError(f"--scheduler {address}: cannot connect to a dask scheduler there "
+                          f"({type(exc).__name__}: {exc}); start one with `dask scheduler` "
+                          "and workers with `dask worker ADDRESS`") from None
+
+
+def _dask(tasks, client, sweep_id: str) -> Iterator[tuple[tuple, dict | BaseException]]:
+    from distributed import as_completed
+
+    futures = {}
+    try:
+        for index, config in tasks:
+            key = f"flexwing-point-{sweep_id}-" + "-".join(map(str, index))
+            futures[client.submit(run_point, config, key=key, pure=False)] = index
+        for fut in as_completed(list(futures), loop=client.loop):
+            if fut.status == "finished":
+                yield futures[fut], fut.result()
+            else:
+                try:
+                    exc = fut.exception()
+                except Exception as e:  # noqa: BLE001 - cancelled etc.
+                    exc = e
+                yield futures[fut], exc if isinstance(exc, BaseException) else \
+                    RuntimeError(f"task {fut.status}")
+    finally:
+        for fut in futures:
+            fut.release()
+
+
+# --- the driver --------------------------------------------------------------------------
+
+
+@dataclass
+class SweepSummary:
+    """What :func:`run_sweep` did."""
+
+    path: Path
+    total: int
+    skipped: int = 0
+    computed: int = 0
+    ok: int = 0
+    failed: int = 0
+    errors: list = field(default_factory=list)
+    wall_seconds: float = 0.0
+    executor: str = ""
+
+    @property
+    def remaining(self) -> int:
+        return self.total - self.skipped - self.computed
+
+    def as_dict(self) -> dict:
+        return {
+            "path": str(self.path), "total": self.total, "skipped": self.skipped,
+            "computed": self.computed, "ok": self.ok, "failed": self.failed,
+            "remaining": self.remaining, "errors": [str(e) for e in self.errors],
+            "wall_seconds": self.wall_seconds, "executor": self.executor,
+        }
+
+
+def default_workers() -> int:
+    try:
+        return len(os.sched_getaffinity(0))
+    except AttributeError:  # pragma: no cover - not Linux
+        return os.cpu_count() or 1
+
+
+def run_sweep(
+    sweep: Sweep,
+    out: str | Path,
+    *,
+    workers: int | None = None,
+    scheduler: str | None = None,
+    retry_failed: bool = False,
+    on_start: Callable[[SweepSummary], None] | None = None,
+    on_result: Callable[[tuple, dict, SweepSummary], None] | None = None,
+) -> SweepSummary:
+    """Run the pending points of ``sweep`` into the store ``out`` (created if needed).
+
+    ``workers``: 1 runs in this process, N > 1 on a spawned local process pool (default: all
+    cores); ``scheduler``: the address of a dask.distributed scheduler (then ``workers`` is
+    ignored: the cluster's workers run the points). ``on_start(summary)`` is called once the
+    store is open, ``on_result(index, result, summary)`` after each point is written.
+    Points that could not be run (a worker that died, a lost connection) stay pending and
+    are listed in ``summary.errors``; rerunning the same sweep computes them.
+    """
+    if workers is not None and (not isinstance(workers, int) or workers < 1):
+        raise ConfigError(f"--workers = {workers!r}: must be an integer >= 1")
+    start = time.perf_counter()
+    store = SweepStore.open(out, sweep, create=False)  # refuse another sweep's store first
+    client = connect(scheduler) if scheduler else None
+    if not store.exists:
+        store = SweepStore.open(out, sweep)
+    st = store.status()
+    todo = store.pending(retry_failed)
+    summary = SweepSummary(path=store.path, total=sweep.size, skipped=sweep.size - len(todo))
+    summary.ok = int(np.sum(st == OK))
+    summary.failed = int(np.sum(st == FAILED))
+    if retry_failed:
+        summary.failed = 0
+    tasks = [(idx, sweep.configs[idx].model_dump(exclude_none=True)) for idx in todo]
+    if scheduler:
+        summary.executor = f"dask {scheduler}"
+        results = _dask(tasks, client, sweep.sweep_id) if tasks else iter(())
+    else:
+        n = workers or default_workers()
+        n = max(1, min(n, len(tasks)))
+        summary.executor = "serial" if n == 1 else f"process pool ({n} workers)"
+        results = _serial(tasks) if n == 1 else _pool(tasks, n)
+    if on_start is not None:
+        on_start(summary)
+    try:
+        for index, result in results:
+            if isinstance(result, BaseException):
+                summary.errors.append(f"point {sweep.point(index)}: "
+                                      f"{type(result).__name__}: {result}")
+                continue
+            store.write(index, result)
+            summary.computed += 1
+            if result["status"] == OK:
+                summary.ok += 1
+            else:
+                summary.failed += 1
+            if on_result is not None:
+                on_result(index, result, summary)
+    finally:
+        close = getattr(results, "close", None)
+        if close is not None:
+            close()
+        if client is not None:
+            client.close()
+        summary.wall_seconds = time.perf_counter() - start
+    return summary
