@@ -195,3 +195,16 @@ def test_animate_mp4_or_a_clear_error(result_file, tmp_path):
     else:
         assert result.exit_code == 2
         assert re.search("ffmpeg", result.output)
+
+
+def test_tip_height_depends_on_stiffness_only_through_the_ramp():
+    """At a fixed f_F/f_1 the response in normalised time is independent of EI once the smooth
+    start is scaled with 1/f_1 too: printed-stiffness Models 1 and 2 with a 1.25x longer ramp
+    reach the published-stiffness tip heights (why tip heights cannot decide finding 3)."""
+    from flexwing.reproduce import scaled_ramp_check
+
+    runs = run_models(["1", "2"], ["published", "printed"], log=lambda s: None)
+    checked = scaled_ramp_check(runs)
+    assert set(checked) == {"1", "2"}
+    for scaled, published in checked.values():
+        assert scaled == pytest.approx(published, rel=1e-3)

@@ -345,7 +345,7 @@ def comparison_rows(runs: dict, freqs: dict, variants) -> list[dict]:
             value, text = _cell(runs, v, "3", lambda ds: an.phase_lag(ds, "T", "A"), lambda x: f"{x:.1f}°")
             if (v, "3") in runs:
                 cells[v] = (value, text)
-                diffs[v] = f"{value - 180:+.1f}° from 180°" if value is not None and math.isfinite(value) else "n/a"
+                diffs[v] = f"{round(value - 180, 1) + 0.0:+.1f}° from 180°" if value is not None and math.isfinite(value) else "n/a"
         add("Model 3: phase lag of T behind A (fundamental, whole cycles after the ramp)",
             "out of phase (≈ 180°)", cells, diffs, paper=180.0)
         cells = {}
@@ -597,7 +597,31 @@ def _clean(obj):
     return obj
 
 
-def stiffness_finding(freqs: dict, runs: dict) -> str:
+def scaled_ramp_check(runs: dict, common=()) -> dict:
+    """Printed-stiffness Models 1, 2 with the smooth start scaled by the frequency ratio:
+    ``{model: (tip max, published tip max)}`` (they agree if the response depends on EI only
+    through the ramp). Run only when both variants of the model ran bounded."""
+    from .simulate import simulate
+
+    out = {}
+    for m in ("1", "2"):
+        pub, pri = runs.get(("published", m)), runs.get(("printed", m))
+        if not (pub and pri and pub.faithful.ok and pri.faithful.ok):
+            continue
+        ratio = float(pub.faithful.ds.attrs["f1_hz"]) / float(pri.faithful.ds.attrs["f1_hz"])
+        cfg = load_config(preset_name(m, "printed"), list(common))
+        ov = [f"flapping.ramp_start={cfg.flapping.ramp_start * ratio!r}",
+              f"flapping.ramp_end={cfg.flapping.ramp_end * ratio!r}",
+              f"simulation.t_end={float(pub.faithful.ds.attrs['t_end']) * ratio!r}"]
+        try:
+            ds = simulate(cfg, overrides=ov)
+        except SimulationError:
+            continue
+        out[m] = (an.max_tip_height(ds), an.max_tip_height(pub.faithful.ds))
+    return out
+
+
+def stiffness_finding(freqs: dict, runs: dict, scaled: dict | None = None) -> str:
     lines = [
         "Table 1 of the paper prints I = 5.12e-10 m^4. With that value the modal analysis of "
         "Eq. 31 (n_e = 12) gives f1..f3 = "
@@ -612,14 +636,33 @@ def stiffness_finding(freqs: dict, runs: dict) -> str:
                  "printed digit by I = 8.0e-10 m^4 (EI = 57.36 N m^2)")
     if "published" in freqs:
         lines.append(" (computed here: " + ", ".join(f"{f:.3f}" for f in freqs["published"]["ancf_hz"]) + " Hz)")
-    lines.append(". Both values scale the frequencies by sqrt(EI) exactly: 5.222/4.178 = 1.250 = "
-                 "sqrt(8.0/5.12). The headline tip heights of Models 1 and 2 are also matched by the "
-                 "published stiffness within 0.5 %; they are a weaker test, because the flapping "
-                 "frequency is set as a ratio of f1 and a linear wing's response at a fixed ratio does not "
-                 "depend on EI (only the geometric nonlinearity and the smooth start, which lasts a fixed "
-                 "time in seconds, do). The published results were therefore computed with EI = "
-                 "57.36 N m^2; this program offers both: presets model-N (published stiffness) and "
-                 "model-N-printed (Table 1 as printed), each labelled as what it is.")
+    lines.append(". The frequencies scale with sqrt(EI) exactly: 5.222/4.178 = 1.250 = sqrt(8.0/5.12). ")
+    tips = []
+    for v in ("published", "printed"):
+        got = []
+        for m, key in (("1", "tip1"), ("2", "tip2")):
+            mr = runs.get((v, m))
+            if mr is not None and mr.faithful.ok:
+                x = an.max_tip_height(mr.faithful.ds)
+                got.append(f"Model {m} {x:.4f} m ({100 * (x / PAPER[key] - 1):+.2f} %)")
+        if got:
+            tips.append(f"{v} stiffness: " + ", ".join(got))
+    if tips:
+        lines.append("The headline tip heights (paper: 0.804 m and 1.163 m) come out as "
+                     + "; ".join(tips) + ". ")
+    lines.append("They are a weak test of the stiffness: the flapping frequency is a fixed ratio of "
+                 "f1, and in normalised time the wing's response then does not depend on EI, except "
+                 "through the smooth start (which lasts a fixed time in seconds) and the ratio of "
+                 "axial to bending stiffness. ")
+    if scaled:
+        lines.append("Checked here: the printed-stiffness models with their smooth start lengthened by "
+                     "f1(published)/f1(printed) = 1.25 give tip heights of " + ", ".join(
+                         f"Model {m} {x:.5f} m (published stiffness: {y:.5f} m)" for m, (x, y) in scaled.items())
+                     + ". ")
+    lines.append("The frequencies decide it: the published results were "
+                 "computed with EI = 57.36 N m^2. This program offers both: presets model-N "
+                 "(published stiffness) and model-N-printed (Table 1 as printed), each labelled as "
+                 "what it is.")
     return "".join(lines)
 
 
@@ -768,6 +811,7 @@ def reproduce(
     runs = run_models(models, variants, overrides, log)
     t_runs = time.perf_counter() - t_start
     freqs = frequencies(variants)
+    scaled = scaled_ramp_check(runs, overrides)
 
     run_records = []
     for mr in runs.values():
@@ -809,7 +853,9 @@ def reproduce(
         "common_overrides": list(overrides),
         "paper": PAPER,
         "frequencies": freqs,
-        "stiffness_finding": stiffness_finding(freqs, runs),
+        "scaled_ramp_check": {m: {"printed_scaled_ramp_tip_m": a, "published_tip_m": b}
+                              for m, (a, b) in scaled.items()},
+        "stiffness_finding": stiffness_finding(freqs, runs, scaled),
         "divergences": divergence_notes(runs),
         "rows": rows,
         "runs": run_records,

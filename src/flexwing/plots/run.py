@@ -227,7 +227,8 @@ def draw_xy(ax, ds: xr.Dataset, points=POINT_NAMES, snapshots: bool = True) -> N
                         mfc=POINT_COLORS[p], mec="black", mew=0.7, zorder=6)
             ax.annotate(f"t = {float(snap.time):.2f} s", (float(snap.x.sel(point='T')),
                         float(snap.y.sel(point='T'))), textcoords="offset points",
-                        xytext=(-8, 7 if k == 0 else -15), ha="right", fontsize=8.5)
+                        xytext=(-8, 7 if k == 0 else -15), ha="right", fontsize=8.5,
+                        bbox={"fc": "white", "ec": "none", "alpha": 0.8, "pad": 1.0}, zorder=7)
     ax.plot(0, 0, marker="o", color="black", ms=4, zorder=6)
     ax.annotate("O", (0, 0), textcoords="offset points", xytext=(-4, -3), ha="right", fontsize=9)
     xs_all = np.concatenate([[0.0], w.x.values.ravel(), w.rigid_x.values.ravel()])
