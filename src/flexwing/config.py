@@ -13,7 +13,15 @@ from importlib import resources
 from pathlib import Path
 from typing import Annotated, Any, Literal
 
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
+from pydantic import (
+    BaseModel,
+    BeforeValidator,
+    ConfigDict,
+    Field,
+    ValidationError,
+    field_validator,
+    model_validator,
+)
 
 from . import flapping as fl
 from .integrate import Integrator
@@ -24,9 +32,18 @@ class ConfigError(ValueError):
     """Invalid user input: a message that names the field, the value and what is allowed."""
 
 
-PositiveFloat = Annotated[float, Field(gt=0, allow_inf_nan=False)]
-NonNegFloat = Annotated[float, Field(ge=0, allow_inf_nan=False)]
-FiniteFloat = Annotated[float, Field(allow_inf_nan=False)]
+def _no_bool(value):
+    """TOML ``true``/``false`` are not numbers (pydantic would read them as 1 and 0)."""
+    if isinstance(value, bool):
+        raise ValueError(f"expected a number, got the boolean {str(value).lower()}")
+    return value
+
+
+_Number = BeforeValidator(_no_bool)
+PositiveFloat = Annotated[float, _Number, Field(gt=0, allow_inf_nan=False)]
+NonNegFloat = Annotated[float, _Number, Field(ge=0, allow_inf_nan=False)]
+FiniteFloat = Annotated[float, _Number, Field(allow_inf_nan=False)]
+Count = Annotated[int, _Number]
 
 
 class _Section(BaseModel):
@@ -49,7 +66,7 @@ class MaterialSection(_Section):
 
 
 class MeshSection(_Section):
-    elements: int = Field(5, ge=1, le=2000, description="number of ANCF elements n_e")
+    elements: Count = Field(5, ge=1, le=2000, description="number of ANCF elements n_e")
 
 
 class FlappingSection(_Section):
@@ -88,11 +105,15 @@ class FlappingSection(_Section):
         return self
 
 
+#: Most output samples a run may ask for (each holds the nodal coordinates and velocities).
+MAX_SAMPLES = 10_000_000
+
+
 class SimulationSection(_Section):
     t_end: PositiveFloat | None = Field(
         None, description="end time [s]; default: ramp + 5 cycles (RF: stop + 2 s)"
     )
-    integrator: str = Field("sdirk4", description="one of the registered integrators")
+    integrator: str = Field("radau5", description="one of the registered integrators")
     dt: PositiveFloat | None = Field(None, description="fixed step [s] (rk6, rk4, sdirk4)")
     rtol: PositiveFloat | None = Field(None, description="relative tolerance (adaptive)")
     atol: PositiveFloat | None = Field(None, description="absolute tolerance (adaptive)")
@@ -104,6 +125,16 @@ class SimulationSection(_Section):
     strain_limit: PositiveFloat = Field(
         0.05, description="axial strain beyond which the run is declared diverged"
     )
+
+    @model_validator(mode="after")
+    def _samples(self):
+        if self.t_end is not None and self.t_end / self.output_interval > MAX_SAMPLES:
+            raise ValueError(
+                f"simulation.output_interval = {self.output_interval}: t_end / output_interval "
+                f"= {self.t_end / self.output_interval:.3g} samples, more than {MAX_SAMPLES:.0e}; "
+                "choose a larger interval"
+            )
+        return self
 
     @field_validator("integrator")
     @classmethod

@@ -199,6 +199,40 @@ def newton_matrix(t, q, v, sysd, c1, c2, out):
     return True
 
 
+@njit(cache=True)
+def stiffness_band(t, q, v, sysd, out):
+    """Banded ``dF/dq`` in the integrated coordinates at ``(t, q, v)`` into ``out``.
+
+    Rows of node A in the Lagrange form carry the Baumgarte term ``-beta^2``; ``dF/dq_dot`` is
+    ``-2 alpha`` on the same rows and zero elsewhere. Returns False if not finite.
+    """
+    ip, fp = sysd[0], sysd[1]
+    ws = sysd[11]
+    e, ed, f, acc_a, kb = ws[0], ws[1], ws[2], ws[4], ws[9]
+    expand(t, q, v, sysd, e, ed, acc_a)
+    _force(e, sysd, f, kb, True)
+    nq = out.shape[0]
+    if ip[1] == LAGRANGE:
+        beta = fp[5]
+        for i in range(4):
+            for k in range(WIDTH):
+                out[i, k] = 0.0
+            out[i, BAND] = -beta * beta
+        for i in range(4, nq):
+            for k in range(WIDTH):
+                out[i, k] = kb[i, k]
+    else:
+        for i in range(nq):
+            for k in range(WIDTH):
+                j = i + k - BAND
+                out[i, k] = kb[i + 4, k] if 0 <= j < nq else 0.0
+    for i in range(nq):
+        for k in range(WIDTH):
+            if not np.isfinite(out[i, k]):
+                return False
+    return True
+
+
 # --- the Python side -------------------------------------------------------------------
 
 

@@ -9,7 +9,14 @@ An :class:`Integrator` advances a :class:`~flexwing.equations.System` and fills 
 ``dopri5``   adaptive explicit Dormand-Prince 5(4).
 ``rk65``     adaptive explicit Prince-Dormand 6(5)8M.
 ``sdirk4``   adaptive, L-stable, stiffly accurate SDIRK of order 4 (Hairer & Wanner), Newton
-             on the analytic tangent; the default (see :data:`DEFAULT`).
+             on the analytic tangent; also fixed-step with ``dt``.
+``radau5``   adaptive Radau IIA of order 5 (L-stable, stiffly accurate), simplified Newton on
+             the analytic tangent with one real and one complex banded factorisation per step;
+             the default (see :data:`DEFAULT`).
+
+Error norms of the implicit integrators measure positions only by default
+(``error_on_velocity=False``): the L-stable methods damp the stiff axial vibrations the
+imposed motion excites, and a velocity error test would force steps that resolve them.
 """
 
 from __future__ import annotations
@@ -22,10 +29,10 @@ from typing import Callable, ClassVar
 import numpy as np
 
 from . import kernels as k
-from .tableau import DOPRI5, RK4, RK6, SDIRK4, ButcherTableau
+from .tableau import DOPRI5, RADAU5, RK4, RK6, SDIRK4, ButcherTableau
 
 #: Default integrator; chosen by the accuracy/time study in benchmarks/paper_models.py.
-DEFAULT = "sdirk4"
+DEFAULT = "radau5"
 
 STATS_FIELDS = ("steps", "rejected", "force_evaluations", "tangents", "factorisations", "newton_iterations")
 
@@ -191,6 +198,36 @@ class SDIRK(Integrator):
         )
 
 
+class Radau(Integrator):
+    """Adaptive Radau IIA of order 5 (stiffly accurate, L-stable), Newton on the tangent."""
+
+    name = "radau5"
+    kind = "implicit, adaptive"
+
+    def __init__(self, rtol: float = 3e-4, atol: float = 3e-6, h_max: float = 0.02,
+                 newton_max: int = 7, error_on_velocity: bool = False):
+        _check_positive(self.name, rtol=rtol, atol=atol, h_max=h_max)
+        self.rtol, self.atol, self.h_max = float(rtol), float(atol), float(h_max)
+        self.newton_max = int(newton_max)
+        self.newton_tol = max(10 * 2.2e-16 / self.rtol, min(0.03, self.rtol**0.5))
+        self.err_v = bool(error_on_velocity)
+
+    def initial_step(self, t_end):
+        return min(1e-4, self.h_max)
+
+    def describe(self):
+        return {"integrator": self.name, "rtol": self.rtol, "atol": self.atol,
+                "tableau": "Radau IIA order 5 (Hairer & Wanner 1996)"}
+
+    def advance(self, sysd, q, v, acc, st, t_stop, t_end, strain_limit, t_out, k_out, out_q, out_v, stats):
+        r = RADAU5
+        return k.radau_run(
+            r.c, r.t, r.t_inv, r.mu_real, r.mu_complex, r.e, sysd, q, v, acc, st, t_stop,
+            t_end, self.rtol, self.atol, 1e-12, self.h_max, strain_limit, t_out, k_out, out_q,
+            out_v, stats, 2**62, self.newton_max, self.newton_tol, self.err_v,
+        )
+
+
 def integrate(
     system,
     integrator: Integrator,
@@ -210,6 +247,11 @@ def integrate(
     if the run stops.
     """
     _check_positive("simulation", t_end=t_end, output_interval=output_interval)
+    if t_end / output_interval > 1e7:
+        raise ValueError(
+            f"simulation.output_interval = {output_interval}: {t_end / output_interval:.3g} "
+            "samples requested, more than 1e7; choose a larger interval"
+        )
     n_out = int(math.floor(t_end / output_interval + 1e-9)) + 1
     t_out = np.arange(n_out) * output_interval
     if t_out[-1] < t_end * (1 - 1e-12):

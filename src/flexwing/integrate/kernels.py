@@ -21,8 +21,9 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+from ..ancf.mesh import BAND as BAND_
 from ..ancf.mesh import WIDTH, band_lu, band_matvec, band_solve
-from ..equations import LAGRANGE, acceleration, newton_matrix, residual
+from ..equations import LAGRANGE, acceleration, newton_matrix, residual, stiffness_band
 
 OK = 0
 NONFINITE = 1
@@ -386,6 +387,257 @@ def sdirk_run(
             h = min(h * fac, h_max)
         else:
             h = min(2.0 * h_try, h_max)
+        if last:
+            h = max(h, min(h_try, h_max))
+        st[0] = t
+    st[0] = t
+    st[1] = h
+    return OK, k_out
+
+
+@njit(cache=True)
+def _shift_matrix(mu, mt, kq, sysd, out):
+    """``N(mu) = mu^2 Mt - mu dF/dq_dot - dF/dq`` (banded), real or complex ``mu``."""
+    nq = mt.shape[0]
+    for i in range(nq):
+        for k in range(WIDTH):
+            out[i, k] = mu * mu * mt[i, k] - kq[i, k]
+    if sysd[0][1] == LAGRANGE:
+        alpha = sysd[1][4]
+        for i in range(4):
+            out[i, BAND_] += mu * 2.0 * alpha
+
+
+@njit(cache=True)
+def _shift_solve(lu, mu, mt, sysd, rq, rv, xq, xv, tmp):
+    """Solve ``(mu I - J) [xq; xv] = [rq; rv]`` for ``J = [[0, I], [Mt^-1 F_q, Mt^-1 F_v]]``.
+
+    Second-order reduction: ``N(mu) xq = Mt rv + (mu Mt - F_v) rq`` and ``xv = mu xq - rq``.
+    """
+    nq = mt.shape[0]
+    for i in range(nq):
+        tmp[i] = rv[i] + mu * rq[i]
+    for i in range(nq):
+        acc = 0.0 * tmp[0]
+        for j in range(max(0, i - BAND_), min(nq, i + BAND_ + 1)):
+            acc += mt[i, BAND_ + j - i] * tmp[j]
+        xq[i] = acc
+    if sysd[0][1] == LAGRANGE:
+        alpha = sysd[1][4]
+        for i in range(4):
+            xq[i] += 2.0 * alpha * rq[i]
+    band_solve(lu, xq)
+    for i in range(nq):
+        xv[i] = mu * xq[i] - rq[i]
+
+
+@njit(cache=True)
+def radau_run(
+    c_tab, t_mat, t_inv, mu_r, mu_c, e_err,
+    sysd, q, v, acc, st, t_stop, t_end, rtol, atol, h_min, h_max, strain_limit,
+    t_out, k_out, out_q, out_v, stats, max_steps, newton_max, newton_tol, err_v,
+):
+    """Adaptive Radau IIA (order 5) with simplified Newton on the analytic tangent.
+
+    The collocation system is decoupled by ``T`` into one real and one complex banded system
+    per iteration (Hairer & Wanner IV.8), each reduced to the size of ``q`` with the
+    second-order structure (:func:`_shift_solve`). Starting values extrapolate the previous
+    step's collocation polynomial. A Newton failure halves the step and caps the following
+    steps at 0.7 times the failed size, the cap relaxing by 20 % per accepted step (without
+    it the error controller keeps proposing steps Newton cannot converge at).
+    """
+    n = q.shape[0]
+    mt = sysd[8]
+    kq = np.empty((n, WIDTH))
+    lu_r = np.empty((n, WIDTH))
+    lu_c = np.empty((n, WIDTH), dtype=np.complex128)
+    zq = np.zeros((3, n))
+    zv = np.zeros((3, n))
+    wq = np.zeros((3, n))
+    wv = np.zeros((3, n))
+    gq = np.empty((3, n))
+    gv = np.empty((3, n))
+    yq = np.empty(n)
+    yv = np.empty(n)
+    rq = np.empty(n)
+    rv = np.empty(n)
+    xq = np.empty(n)
+    xv = np.empty(n)
+    tmp = np.empty(n)
+    rqc = np.empty(n, dtype=np.complex128)
+    rvc = np.empty(n, dtype=np.complex128)
+    xqc = np.empty(n, dtype=np.complex128)
+    xvc = np.empty(n, dtype=np.complex128)
+    tmpc = np.empty(n, dtype=np.complex128)
+    q1 = np.empty(n)
+    v1 = np.empty(n)
+    a1 = np.empty(n)
+    sc_q = np.empty(n)
+    sc_v = np.empty(n)
+    # previous step's collocation points (for the starting values)
+    pq = np.zeros((3, n))
+    pv = np.zeros((3, n))
+    h_prev = 0.0
+    h_cap = h_max  # largest step Newton is expected to converge at
+    t = st[0]
+    h = st[1]
+    steps = 0
+    while t < t_stop * (1.0 - 1e-15) - 1e-300:
+        if steps >= max_steps:
+            st[0] = t
+            return MAX_STEPS, k_out
+        last = False
+        h_try = h
+        if t + h >= t_end:
+            h = t_end - t
+            last = True
+        ok = stiffness_band(t, q, v, sysd, kq)
+        stats[3] += 1
+        if not ok:
+            st[0] = t
+            return NONFINITE, k_out
+        mur = mu_r / h
+        muc = mu_c / h
+        _shift_matrix(mur, mt, kq, sysd, lu_r)
+        _shift_matrix(muc, mt, kq, sysd, lu_c)
+        if not (band_lu(lu_r) and band_lu(lu_c)):
+            st[0] = t
+            return NONFINITE, k_out
+        stats[4] += 2
+        for i in range(n):
+            sc_q[i] = atol + rtol * abs(q[i])
+            sc_v[i] = atol + rtol * abs(v[i])
+        # starting values Z from the previous collocation polynomial (nodes 0, c1, c2, 1)
+        if h_prev > 0.0:
+            for k in range(3):
+                tau = 1.0 + c_tab[k] * h / h_prev
+                l0 = (tau - c_tab[0]) * (tau - c_tab[1]) * (tau - 1.0) / (
+                    (0.0 - c_tab[0]) * (0.0 - c_tab[1]) * (0.0 - 1.0))
+                l1 = tau * (tau - c_tab[1]) * (tau - 1.0) / (
+                    c_tab[0] * (c_tab[0] - c_tab[1]) * (c_tab[0] - 1.0))
+                l2 = tau * (tau - c_tab[0]) * (tau - 1.0) / (
+                    c_tab[1] * (c_tab[1] - c_tab[0]) * (c_tab[1] - 1.0))
+                l3 = tau * (tau - c_tab[0]) * (tau - c_tab[1]) / (
+                    (1.0 - c_tab[0]) * (1.0 - c_tab[1]))
+                for m in range(n):
+                    # previous polynomial relative to its start: values pq[0]=y_{n-1}-y_n ...
+                    zq[k, m] = l0 * pq[0, m] + l1 * pq[1, m] + l2 * pq[2, m]
+                    zv[k, m] = l0 * pv[0, m] + l1 * pv[1, m] + l2 * pv[2, m]
+        else:
+            zq[:, :] = 0.0
+            zv[:, :] = 0.0
+        for k in range(3):
+            for m in range(n):
+                wq[k, m] = t_inv[k, 0] * zq[0, m] + t_inv[k, 1] * zq[1, m] + t_inv[k, 2] * zq[2, m]
+                wv[k, m] = t_inv[k, 0] * zv[0, m] + t_inv[k, 1] * zv[1, m] + t_inv[k, 2] * zv[2, m]
+        converged = False
+        prev_nrm = 0.0
+        rate = 1.0
+        worst = 0.0
+        for it in range(newton_max):
+            for k in range(3):
+                for m in range(n):
+                    yq[m] = q[m] + zq[k, m]
+                    yv[m] = v[m] + zv[k, m]
+                    gq[k, m] = yv[m]
+                acceleration(t + c_tab[k] * h, yq, yv, sysd, gv[k])
+            stats[2] += 3
+            stats[5] += 1
+            # real block
+            for m in range(n):
+                rq[m] = t_inv[0, 0] * gq[0, m] + t_inv[0, 1] * gq[1, m] + t_inv[0, 2] * gq[2, m] - mur * wq[0, m]
+                rv[m] = t_inv[0, 0] * gv[0, m] + t_inv[0, 1] * gv[1, m] + t_inv[0, 2] * gv[2, m] - mur * wv[0, m]
+            _shift_solve(lu_r, mur, mt, sysd, rq, rv, xq, xv, tmp)
+            # complex block
+            for m in range(n):
+                gqr = t_inv[1, 0] * gq[0, m] + t_inv[1, 1] * gq[1, m] + t_inv[1, 2] * gq[2, m]
+                gqi = t_inv[2, 0] * gq[0, m] + t_inv[2, 1] * gq[1, m] + t_inv[2, 2] * gq[2, m]
+                gvr = t_inv[1, 0] * gv[0, m] + t_inv[1, 1] * gv[1, m] + t_inv[1, 2] * gv[2, m]
+                gvi = t_inv[2, 0] * gv[0, m] + t_inv[2, 1] * gv[1, m] + t_inv[2, 2] * gv[2, m]
+                rqc[m] = complex(gqr, gqi) - muc * complex(wq[1, m], wq[2, m])
+                rvc[m] = complex(gvr, gvi) - muc * complex(wv[1, m], wv[2, m])
+            _shift_solve(lu_c, muc, mt, sysd, rqc, rvc, xqc, xvc, tmpc)
+            nrm = 0.0
+            for m in range(n):
+                wq[0, m] += xq[m]
+                wv[0, m] += xv[m]
+                wq[1, m] += xqc[m].real
+                wq[2, m] += xqc[m].imag
+                wv[1, m] += xvc[m].real
+                wv[2, m] += xvc[m].imag
+                nrm += (xq[m] / sc_q[m]) ** 2 + (xqc[m].real / sc_q[m]) ** 2 + (xqc[m].imag / sc_q[m]) ** 2
+                nrm += (xv[m] / sc_v[m]) ** 2 + (xvc[m].real / sc_v[m]) ** 2 + (xvc[m].imag / sc_v[m]) ** 2
+            nrm = np.sqrt(nrm / (6 * n))
+            for k in range(3):
+                for m in range(n):
+                    zq[k, m] = t_mat[k, 0] * wq[0, m] + t_mat[k, 1] * wq[1, m] + t_mat[k, 2] * wq[2, m]
+                    zv[k, m] = t_mat[k, 0] * wv[0, m] + t_mat[k, 1] * wv[1, m] + t_mat[k, 2] * wv[2, m]
+            if not np.isfinite(nrm):
+                break
+            if it > 0:
+                rate = nrm / prev_nrm
+                if rate >= 1.0:
+                    break
+            if nrm == 0.0 or (it > 0 and rate / (1.0 - rate) * nrm < newton_tol) or nrm < 1e-3 * newton_tol:
+                converged = True
+                break
+            prev_nrm = nrm
+        if not converged:
+            stats[1] += 1
+            h_cap = 0.7 * h
+            h *= 0.5
+            h_prev = 0.0
+            if h < h_min:
+                st[0] = t
+                return NEWTON_FAILURE, k_out
+            continue
+        for m in range(n):
+            q1[m] = q[m] + zq[2, m]
+            v1[m] = v[m] + zv[2, m]
+        # embedded error estimate, filtered: (mu_r/h I - J)^-1 (f0 + Z^T e / h)
+        for m in range(n):
+            rq[m] = v[m] + (e_err[0] * zq[0, m] + e_err[1] * zq[1, m] + e_err[2] * zq[2, m]) / h
+            rv[m] = acc[m] + (e_err[0] * zv[0, m] + e_err[1] * zv[1, m] + e_err[2] * zv[2, m]) / h
+        _shift_solve(lu_r, mur, mt, sysd, rq, rv, xq, xv, tmp)
+        if not err_v:
+            xv[:] = 0.0
+        err = _err_norm(xq, xv, q, v, q1, v1, rtol, atol)
+        if not np.isfinite(err):
+            err = 1e10
+        if err > 1.0:
+            stats[1] += 1
+            h *= max(0.2, 0.9 * err ** -0.25)
+            if h < h_min:
+                st[0] = t
+                return STEP_UNDERFLOW, k_out
+            continue
+        if not (_finite(q1) and _finite(v1)):
+            st[0] = t
+            return NONFINITE, k_out
+        worst = acceleration(t + h, q1, v1, sysd, a1)
+        stats[2] += 1
+        if worst > strain_limit:
+            st[0] = t
+            return STRAIN_LIMIT, k_out
+        k_out = _hermite_out(t, h, q, v, acc, q1, v1, a1, t_out, k_out, out_q, out_v, t_end)
+        # the collocation polynomial of this step relative to y_{n+1}, for the next start
+        for m in range(n):
+            pq[0, m] = -zq[2, m]
+            pv[0, m] = -zv[2, m]
+            pq[1, m] = zq[0, m] - zq[2, m]
+            pv[1, m] = zv[0, m] - zv[2, m]
+            pq[2, m] = zq[1, m] - zq[2, m]
+            pv[2, m] = zv[1, m] - zv[2, m]
+        h_prev = h
+        q[:] = q1
+        v[:] = v1
+        acc[:] = a1
+        t = t_end if last else t + h
+        steps += 1
+        stats[0] += 1
+        fac = 10.0 if err == 0.0 else min(10.0, max(0.2, 0.9 * err ** -0.25))
+        h = min(h * fac, h_max, h_cap)
+        h_cap *= 1.2  # relax the cap learnt from Newton failures
         if last:
             h = max(h, min(h_try, h_max))
         st[0] = t

@@ -192,3 +192,50 @@ def order_conditions(a: np.ndarray, b: np.ndarray, max_order: int) -> dict[int, 
         p: max(abs(b @ g(t) - 1.0 / _density(t)) for t in rooted_trees(p))
         for p in range(1, max_order + 1)
     }
+
+
+@dataclass(frozen=True)
+class RadauIIA5:
+    """Radau IIA, 3 stages, order 5, stiffly accurate and L-stable (Hairer & Wanner IV.5).
+
+    The Newton system is decoupled by ``T``, with ``T^-1 A^-1 T`` = diag(gamma, [[alpha,
+    beta], [-beta, alpha]]): one real shift ``mu_real = gamma`` and one complex shift
+    ``mu_complex = alpha - i beta``, both computed here from ``A``. ``e`` are the weights of
+    the embedded order-3 error estimate (Hairer & Wanner IV.8, Eq. 8.20).
+    """
+
+    a: np.ndarray
+    c: np.ndarray
+    t: np.ndarray
+    t_inv: np.ndarray
+    mu_real: float
+    mu_complex: complex
+    e: np.ndarray
+
+    @classmethod
+    def build(cls) -> "RadauIIA5":
+        s6 = np.sqrt(6.0)
+        a = np.array(
+            [
+                [(88 - 7 * s6) / 360, (296 - 169 * s6) / 1800, (-2 + 3 * s6) / 225],
+                [(296 + 169 * s6) / 1800, (88 + 7 * s6) / 360, (-2 - 3 * s6) / 225],
+                [(16 - s6) / 36, (16 + s6) / 36, 1 / 9],
+            ]
+        )
+        c = np.array([(4 - s6) / 10, (4 + s6) / 10, 1.0])
+        lam, vec = np.linalg.eig(np.linalg.inv(a))
+        k_real = int(np.argmin(np.abs(lam.imag)))
+        k_cplx = int(np.argmax(lam.imag))
+        vr = vec[:, k_real].real
+        vc = vec[:, k_cplx]
+        t = np.column_stack([vr / vr[2], (vc / vc[2]).real, (vc / vc[2]).imag])
+        if abs(t[2, 2]) < 1e-14:  # normalise so that the last row is (1, 1, 0)
+            pass
+        t_inv = np.linalg.inv(t)
+        mu_r = float(lam[k_real].real)
+        mu_c = complex(lam[k_cplx].real, -lam[k_cplx].imag)
+        e = np.array([-13 - 7 * s6, -13 + 7 * s6, -1.0]) / 3.0
+        return cls(a, c, t, t_inv, mu_r, mu_c, e)
+
+
+RADAU5 = RadauIIA5.build()
