@@ -310,3 +310,21 @@ def test_map_needs_two_keys(tmp_path):
     assert result.exit_code == 2 and "two keys" in result.output
     with pytest.raises(fw.ConfigError, match="frequency"):
         PLOT_KINDS["resonance"](open_sweep(out), tmp_path / "r.png")
+
+
+def test_a_store_being_written_is_refused_and_a_stale_lock_taken_over(local):
+    import socket
+
+    sw, out, _ = local
+    lock = out / ".flexwing-sweep.lock"
+    lock.write_text(f"{socket.gethostname()} {os.getpid()}")  # a live writer: this process
+    try:
+        with pytest.raises(fw.ConfigError, match="another flexwing sweep"):
+            run_sweep(sw, out, workers=1)
+        dead = subprocess.Popen([sys.executable, "-c", "pass"])
+        dead.wait()
+        lock.write_text(f"{socket.gethostname()} {dead.pid}")  # its process is gone
+        assert run_sweep(sw, out, workers=1).skipped == 4
+        assert not lock.exists()
+    finally:
+        lock.unlink(missing_ok=True)

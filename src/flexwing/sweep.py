@@ -522,6 +522,49 @@ class SweepStore:
         """The whole store as an in-memory Dataset."""
         return open_sweep(self.path)
 
+    def lock(self) -> "_Lock":
+        """Refuse a second ``flexwing sweep`` writing this store at the same time."""
+        return _Lock(self.path / ".flexwing-sweep.lock")
+
+
+class _Lock:
+    """A lock file holding ``host pid``; a stale one (its process gone) is taken over."""
+
+    def __init__(self, path: Path):
+        self.path = path
+        me = f"{socket.gethostname()} {os.getpid()}"
+        for _ in range(2):
+            try:
+                fd = os.open(path, os.O_CREAT | os.O_EXCL | os.O_WRONLY)
+            except FileExistsError:
+                holder = path.read_text().strip() if path.exists() else ""
+                host, _, pid = holder.partition(" ")
+                if host == socket.gethostname() and pid.isdigit() and not _alive(int(pid)):
+                    path.unlink(missing_ok=True)  # stale: that sweep was killed
+                    continue
+                if not holder:
+                    continue
+                raise ConfigError(f"--out {path.parent}: another flexwing sweep ({holder}) is "
+                                  f"writing this store; wait for it, or delete {path} if that "
+                                  "process is gone") from None
+            with os.fdopen(fd, "w") as f:
+                f.write(me)
+            return
+        raise ConfigError(f"--out {path.parent}: cannot take the lock {path}")
+
+    def release(self) -> None:
+        self.path.unlink(missing_ok=True)
+
+
+def _alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:
+        return True
+    return True
+
 
 def open_sweep(path: str | Path):
     """A sweep store as an in-memory xarray Dataset."""
@@ -622,6 +665,7 @@ class SweepSummary:
     errors: list = field(default_factory=list)
     wall_seconds: float = 0.0
     executor: str = ""
+    notes: list = field(default_factory=list)
 
     @property
     def remaining(self) -> int:
@@ -667,18 +711,26 @@ def run_sweep(
     start = time.perf_counter()
     store = SweepStore.open(out, sweep, create=False)  # refuse another sweep's store first
     client = connect(scheduler) if scheduler else None
-    if not store.exists:
-        store = SweepStore.open(out, sweep)
+    try:
+        if not store.exists:
+            store = SweepStore.open(out, sweep)
+        lock = store.lock()
+    except BaseException:
+        if client is not None:
+            client.close()
+        raise
     st = store.status()
     todo = store.pending(retry_failed)
     summary = SweepSummary(path=store.path, total=sweep.size, skipped=sweep.size - len(todo))
     summary.ok = int(np.sum(st == OK))
-    summary.failed = int(np.sum(st == FAILED))
-    if retry_failed:
-        summary.failed = 0
+    summary.failed = 0 if retry_failed else int(np.sum(st == FAILED))
     tasks = [(idx, sweep.configs[idx].model_dump(exclude_none=True)) for idx in todo]
     if scheduler:
         summary.executor = f"dask {scheduler}"
+        if tasks and not client.scheduler_info().get("workers"):
+            summary.notes.append(f"no dask workers are connected to {scheduler} yet; the "
+                                 "points wait for them (start some with `dask worker "
+                                 f"{scheduler} --nthreads 1`)")
         results = _dask(tasks, client, sweep.sweep_id) if tasks else iter(())
     else:
         n = workers or default_workers()
@@ -707,5 +759,6 @@ def run_sweep(
             close()
         if client is not None:
             client.close()
+        lock.release()
         summary.wall_seconds = time.perf_counter() - start
     return summary

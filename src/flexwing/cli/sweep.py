@@ -120,6 +120,8 @@ def sweep(model, varies, sets, t_end, workers, scheduler, out, retry_failed, pro
                    + (f"{summary.skipped} already done, " if summary.skipped else "")
                    + (f"{todo} to compute on {summary.executor}" if todo else "nothing to compute")
                    + f"; store {summary.path}", err=True)
+        for note in summary.notes:
+            click.echo(f"flexwing: note: {note}", err=True)
         if todo:
             bar.start(summary, "sweep")
 

@@ -54,6 +54,12 @@ def _title(ds: xr.Dataset) -> str:
     return name + (f" ({', '.join(sets)})" if sets else "")
 
 
+def _fmt(value) -> str:
+    if isinstance(value, (float, np.floating)):
+        return f"{float(value):g}"
+    return str(value.item() if isinstance(value, np.generic) else value)
+
+
 def _label(dim: str, key: str) -> str:
     return _LABELS.get(key, key)
 
@@ -73,6 +79,7 @@ def _f1(ds: xr.Dataset) -> tuple[float, float]:
 def _mark_modes(ax, f1: float, f2: float, ratio: bool, xmax: float) -> None:
     """Vertical lines at f_1 and f_2 (or an arrow at the edge for one beyond the axis)."""
     trans = ax.get_xaxis_transform()
+    beyond = 0
     for n, f in ((1, f1), (2, f2)):
         if not math.isfinite(f):
             continue
@@ -84,7 +91,8 @@ def _mark_modes(ax, f1: float, f2: float, ratio: bool, xmax: float) -> None:
             ax.text(x, 0.97, text, transform=trans, rotation=90, va="top", ha="right",
                     fontsize=8.5, color="0.2", bbox=box, zorder=5)
         else:
-            ax.annotate(text + r" (beyond the axis) $\rightarrow$", xy=(0.99, 0.97),
+            beyond += 1
+            ax.annotate(text + r" (beyond the axis) $\rightarrow$", xy=(0.99, 1.03 - 0.06 * beyond),
                         xycoords="axes fraction", ha="right", va="top", fontsize=8.5,
                         color="0.2", bbox=box, zorder=5)
 
@@ -141,7 +149,7 @@ def resonance(ds: xr.Dataset, out=None) -> Path:
             unit = "°" if others[0][1] == "flapping.amplitude_deg" else ""
             name = "$a_F$" if others[0][1] == "flapping.amplitude_deg" else others[0][0]
             handles.append(Line2D([], [], color=color, marker="o", ms=3.5, lw=1.6,
-                                  label=f"{name} = {value:g}{unit}"))
+                                  label=f"{name} = {_fmt(value)}{unit}"))
         failed_x.append((x[sub.status.values == "failed"], color))
     handles.append(Line2D([], [], color="k", lw=1.6, marker="o", ms=3.5, label="flexible wing"))
     handles.append(Line2D([], [], color="k", lw=1.2, ls="--", label="rigid wing"))
