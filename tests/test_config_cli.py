@@ -166,9 +166,14 @@ def test_run_json_and_netcdf(tmp_path):
 
 
 def test_divergence_exits_1_and_writes_nothing(tmp_path):
-    """Model R with the paper force diverges near 1.45 s (PAPER_NOTES finding 7)."""
+    """Model R with the paper force diverges after the build-up (PAPER_NOTES finding 7).
+
+    The exact ODE solution of Eq. 16 with n_e = 5 is unstable; sdirk4 follows it (radau5, the
+    default, damps the stiff modes that carry the instability and stays bounded: that outcome
+    is tested in test_physics.py).
+    """
     out = tmp_path / "r.nc"
-    p = cli("run", "model-R", "--t-end", 2, "--out", out)
+    p = cli("run", "model-R", "--t-end", 2, "--integrator", "sdirk4", "--out", out)
     assert p.returncode == 1, (p.stdout, p.stderr)
     assert "Traceback" not in p.stderr
     # one error message (a progress bar may precede it on stderr when the run is slow)
