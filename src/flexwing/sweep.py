@@ -250,6 +250,8 @@ class Sweep:
                               "flapping.frequency_hz")
         set_keys = [".".join(parse_override(s)[0]) for s in self.sets]
         both = sorted(set(set_keys) & set(keys))
+        if set(keys) & set(_FREQUENCY_KEYS) and set(set_keys) & set(_FREQUENCY_KEYS):
+            both = sorted(set(both) | ((set(keys) | set(set_keys)) & set(_FREQUENCY_KEYS)))
         if both:
             raise ConfigError(f"--set and --vary both give {', '.join(both)}")
         if self.t_end is not None:
