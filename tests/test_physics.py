@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 
 import flexwing as fw
-from flexwing.equations import System, lagrange_eq30_dense
+from flexwing.equations import lagrange_eq30_dense
 from flexwing.simulate import prepare
 
 
@@ -28,8 +28,9 @@ def model1_both():
     return out
 
 
-def test_banded_lagrange_form_is_eq30(rng=np.random.default_rng(3)):
+def test_banded_lagrange_form_is_eq30():
     """The banded Mt q_ddot = F of the Lagrange form equals Eq. 30 evaluated literally."""
+    rng = np.random.default_rng(3)
     cfg = fw.load_config("model-1")
     system, f1, _ = prepare(cfg)
     wing, prog = system.wing, system.program

@@ -41,7 +41,6 @@ def _derived(t, qs, vs, sysd, n, e_out, ed_out, theta, thd, ua, ub, ke, lam, res
     dd = np.empty(4)
     ddd = np.empty(4)
     factors, starts = sysd[9], sysd[10]
-    from_ = 0 if ip[1] == LAGRANGE else 4
     for k in range(t.shape[0]):
         e = e_out[k]
         ed = ed_out[k]

@@ -518,10 +518,8 @@ def radau_run(
                     c_tab[0] * (c_tab[0] - c_tab[1]) * (c_tab[0] - 1.0))
                 l2 = tau * (tau - c_tab[0]) * (tau - 1.0) / (
                     c_tab[1] * (c_tab[1] - c_tab[0]) * (c_tab[1] - 1.0))
-                l3 = tau * (tau - c_tab[0]) * (tau - c_tab[1]) / (
-                    (1.0 - c_tab[0]) * (1.0 - c_tab[1]))
                 for m in range(n):
-                    # previous polynomial relative to its start: values pq[0]=y_{n-1}-y_n ...
+                    # values relative to y_n: the node tau = 1 contributes zero
                     zq[k, m] = l0 * pq[0, m] + l1 * pq[1, m] + l2 * pq[2, m]
                     zv[k, m] = l0 * pv[0, m] + l1 * pv[1, m] + l2 * pv[2, m]
         else:
