@@ -113,3 +113,34 @@ def test_bad_harmonic_raises():
         fl.Harmonic(0.1, -1.0)
     with pytest.raises(ValueError):
         fl.Harmonic(math.nan, 1.0)
+
+
+def test_tabulated_program_reproduces_an_analytic_one():
+    """A user-supplied program (samples of any function) drives the wing like the exact one."""
+    from flexwing.equations import System
+    from flexwing.integrate import Integrator, integrate
+    from flexwing.wing import WingModel
+
+    exact = fl.smooth_harmonic_flapping(0.3, 1.5, 0.0, 1.0)
+    func = lambda t: float(exact(t)[0][0])  # noqa: E731 - any Python callable
+    tab = fl.Tabulated.from_function(func, 0.0, 3.0, 1201)
+    t = np.linspace(0.013, 2.97, 41)
+    th, thd, thdd = tab(t)
+    eth, ethd, ethdd = exact(t)
+    assert np.abs(th - eth).max() < 1e-8
+    assert np.abs(thd - ethd).max() < 1e-5 * np.abs(ethd).max()
+    assert np.abs(thdd - ethdd).max() < 1e-2 * np.abs(ethdd).max()
+    # composable: a tabulated factor times a ramp down
+    stop = tab * fl.RampDown(2.0, 2.5)
+    assert abs(stop(2.6)[0][0]) == 0.0 and abs(stop(1.5)[0][0] - func(1.5)) < 1e-8
+    wing = WingModel(elements=4)
+    tips = []
+    for prog in (exact, tab):
+        tr = integrate(System(wing, prog), Integrator.create("radau5"), 2.0, 1e-3)
+        tips.append((tr.q @ wing.point_matrix.T)[:, -1])
+    assert np.abs(tips[0] - tips[1]).max() < 2e-5
+    assert np.abs(tips[0]).max() > 0.1  # it really flapped
+    with pytest.raises(ValueError, match="step"):
+        fl.Tabulated(0.0, 0.0, [0.0, 1.0])
+    with pytest.raises(ValueError, match="NaN"):
+        fl.Tabulated(0.0, 0.1, [0.0, math.nan])

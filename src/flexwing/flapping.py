@@ -22,7 +22,7 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit
 
-_CONST, _RAMP, _RAMP_DOWN, _HARMONIC = 0, 1, 2, 3
+_CONST, _RAMP, _RAMP_DOWN, _HARMONIC, _TABLE = 0, 1, 2, 3, 4
 
 
 class Program:
@@ -42,10 +42,14 @@ class Program:
         return Sum(self.terms() + other.terms())
 
     def table(self) -> tuple[np.ndarray, np.ndarray]:
-        """``(factors, starts)``: factor rows ``[kind, p1, p2, p3]`` and term offsets."""
+        """``(factors, starts)``: factor rows ``[kind, p1, p2, p3]`` and term offsets.
+
+        A factor may take several rows (:class:`Tabulated` stores its spline after a header).
+        """
         rows, starts = [], [0]
         for term in self.terms():
-            rows.extend(f.row() for f in term)
+            for f in term:
+                rows.extend(f.rows())
             starts.append(len(rows))
         return np.array(rows, dtype=float).reshape(-1, 4), np.array(starts, dtype=np.int64)
 
@@ -83,13 +87,16 @@ class Program:
 
 
 class Factor(Program):
-    """One factor of a product; subclasses define :meth:`row`."""
+    """One factor of a product; subclasses define :meth:`row` (or :meth:`rows`)."""
 
     def terms(self) -> list[list[Factor]]:
         return [[self]]
 
     def row(self) -> tuple[float, float, float, float]:
         raise NotImplementedError
+
+    def rows(self) -> list[tuple[float, float, float, float]]:
+        return [self.row()]
 
 
 @dataclass(frozen=True, eq=True)
@@ -168,6 +175,48 @@ class Constant(Factor):
         return (_CONST, self.value, 0.0, 0.0)
 
 
+class Tabulated(Factor):
+    """A user-supplied signal: a C2 cubic spline through samples on a uniform time grid.
+
+    ``values`` are sampled at ``start + k * step``; the spline has zero slope at both ends and
+    holds the end values outside, so the factor is C1 everywhere and its first two derivatives
+    are exact for the spline. Use it for measured or optimised flapping angles, or any Python
+    function via :meth:`from_function`; multiply it by ramps and harmonics like any factor.
+    """
+
+    def __init__(self, start: float, step: float, values) -> None:
+        from scipy.interpolate import CubicSpline
+
+        values = np.asarray(values, dtype=float)
+        if values.ndim != 1 or values.size < 2:
+            raise ValueError("Tabulated.values: need a 1-D sequence of at least 2 samples")
+        if not np.all(np.isfinite(values)):
+            raise ValueError("Tabulated.values: contains NaN or infinite samples")
+        if not (math.isfinite(start) and math.isfinite(step) and step > 0):
+            raise ValueError(f"Tabulated: start={start}, step={step}: need finite start, step > 0")
+        self.start, self.step, self.values = float(start), float(step), values
+        knots = self.start + self.step * np.arange(values.size)
+        spline = CubicSpline(knots, values, bc_type="clamped")
+        # per interval: a + b x + c x^2 + d x^3 with x = t - t_k
+        self._coef = spline.c[::-1].T.copy()
+
+    @classmethod
+    def from_function(cls, func, start: float, end: float, samples: int = 2001) -> Tabulated:
+        """Sample ``func(t) -> theta [rad]`` (vectorised or not) on ``samples`` points."""
+        if not end > start:
+            raise ValueError(f"Tabulated.from_function: end={end} must be > start={start}")
+        t = np.linspace(start, end, samples)
+        vals = np.array([float(func(ti)) for ti in t])
+        return cls(start, (end - start) / (samples - 1), vals)
+
+    def rows(self):
+        n = self._coef.shape[0]
+        return [(_TABLE, n, self.start, self.step)] + [tuple(c) for c in self._coef]
+
+    def __repr__(self) -> str:
+        return f"Tabulated(start={self.start}, step={self.step}, samples={self.values.size})"
+
+
 # --- the paper's strategies ------------------------------------------------------------
 
 
@@ -218,6 +267,28 @@ def _factor(t, kind, p1, p2, p3):
 
 
 @njit(cache=True)
+def _spline(t, factors, r):
+    """Value and two derivatives of the :class:`Tabulated` spline whose header is row ``r``."""
+    n = int(factors[r, 1])
+    t0 = factors[r, 2]
+    h = factors[r, 3]
+    if t <= t0:
+        c = factors[r + 1]
+        return c[0], 0.0, 0.0
+    k = int((t - t0) / h)
+    if k >= n:
+        c = factors[r + n]
+        return c[0] + c[1] * h + c[2] * h * h + c[3] * h**3, 0.0, 0.0
+    c = factors[r + 1 + k]
+    x = t - (t0 + k * h)
+    return (
+        c[0] + x * (c[1] + x * (c[2] + x * c[3])),
+        c[1] + x * (2.0 * c[2] + 3.0 * x * c[3]),
+        2.0 * c[2] + 6.0 * x * c[3],
+    )
+
+
+@njit(cache=True)
 def evaluate(t, factors, starts):
     """``(theta, theta_dot, theta_ddot)`` of a compiled program table at time ``t``."""
     th = 0.0
@@ -225,8 +296,15 @@ def evaluate(t, factors, starts):
     thdd = 0.0
     for k in range(starts.shape[0] - 1):
         v0, v1, v2 = 1.0, 0.0, 0.0
-        for r in range(starts[k], starts[k + 1]):
-            g0, g1, g2 = _factor(t, int(factors[r, 0]), factors[r, 1], factors[r, 2], factors[r, 3])
+        r = starts[k]
+        while r < starts[k + 1]:
+            kind = int(factors[r, 0])
+            if kind == 4:
+                g0, g1, g2 = _spline(t, factors, r)
+                r += 1 + int(factors[r, 1])
+            else:
+                g0, g1, g2 = _factor(t, kind, factors[r, 1], factors[r, 2], factors[r, 3])
+                r += 1
             v0, v1, v2 = v0 * g0, v1 * g0 + v0 * g1, v2 * g0 + 2.0 * v1 * g1 + v0 * g2
         th += v0
         thd += v1
