@@ -79,6 +79,25 @@ def _hermite_out(t0, h, q0, v0, a0, q1, v1, a1, t_out, k_out, out_q, out_v, t_en
 
 
 @njit(cache=True)
+def _accept(t, h, last, t_end, q, v, acc, q1, v1, a1, worst, strain_limit,
+            t_out, k_out, out_q, out_v, stats):
+    """Check and take a step ``(q, v, acc) <- (q1, v1, a1)``; fill the samples it covers.
+
+    Returns ``(status, new time, k_out)``; the state is untouched unless status is ``OK``.
+    """
+    if not (_finite(q1) and _finite(v1)):
+        return NONFINITE, t, k_out
+    if worst > strain_limit:
+        return STRAIN_LIMIT, t, k_out
+    k_out = _hermite_out(t, h, q, v, acc, q1, v1, a1, t_out, k_out, out_q, out_v, t_end)
+    q[:] = q1
+    v[:] = v1
+    acc[:] = a1
+    stats[0] += 1
+    return OK, (t_end if last else t + h), k_out
+
+
+@njit(cache=True)
 def _finite(x):
     for i in range(x.shape[0]):
         if not np.isfinite(x[i]):
@@ -170,21 +189,15 @@ def explicit_run(
                     st[0] = t
                     return STEP_UNDERFLOW, k_out
                 continue
-        if not (_finite(q1) and _finite(v1)):
-            st[0] = t
-            return NONFINITE, k_out
         worst = acceleration(t + h, q1, v1, sysd, a1)
         stats[2] += 1
-        if worst > strain_limit:
+        status, t_new, k_out = _accept(t, h, last, t_end, q, v, acc, q1, v1, a1, worst,
+                                       strain_limit, t_out, k_out, out_q, out_v, stats)
+        if status != OK:
             st[0] = t
-            return STRAIN_LIMIT, k_out
-        k_out = _hermite_out(t, h, q, v, acc, q1, v1, a1, t_out, k_out, out_q, out_v, t_end)
-        q[:] = q1
-        v[:] = v1
-        acc[:] = a1
-        t = t_end if last else t + h
+            return status, k_out
+        t = t_new
         steps += 1
-        stats[0] += 1
         if adaptive:
             fac = 5.0 if err == 0.0 else min(5.0, max(0.2, 0.9 * err ** (-1.0 / (err_order + 1))))
             h = min(h * fac, h_max)
@@ -369,19 +382,13 @@ def sdirk_run(
                 st[0] = t
                 return STEP_UNDERFLOW, k_out
             continue
-        if not (_finite(qi) and _finite(vi)):
+        status, t_new, k_out = _accept(t, h, last, t_end, q, v, acc, qi, vi, ai, worst,
+                                       strain_limit, t_out, k_out, out_q, out_v, stats)
+        if status != OK:
             st[0] = t
-            return NONFINITE, k_out
-        if worst > strain_limit:
-            st[0] = t
-            return STRAIN_LIMIT, k_out
-        k_out = _hermite_out(t, h, q, v, acc, qi, vi, ai, t_out, k_out, out_q, out_v, t_end)
-        q[:] = qi
-        v[:] = vi
-        acc[:] = ai
-        t = t_end if last else t + h
+            return status, k_out
+        t = t_new
         steps += 1
-        stats[0] += 1
         if adaptive:
             fac = 4.0 if err == 0.0 else min(4.0, max(0.2, 0.9 * err ** (-1.0 / (err_order + 1))))
             h = min(h * fac, h_max)
@@ -610,15 +617,13 @@ def radau_run(
                 st[0] = t
                 return STEP_UNDERFLOW, k_out
             continue
-        if not (_finite(q1) and _finite(v1)):
-            st[0] = t
-            return NONFINITE, k_out
         worst = acceleration(t + h, q1, v1, sysd, a1)
         stats[2] += 1
-        if worst > strain_limit:
+        status, t_new, k_out = _accept(t, h, last, t_end, q, v, acc, q1, v1, a1, worst,
+                                       strain_limit, t_out, k_out, out_q, out_v, stats)
+        if status != OK:
             st[0] = t
-            return STRAIN_LIMIT, k_out
-        k_out = _hermite_out(t, h, q, v, acc, q1, v1, a1, t_out, k_out, out_q, out_v, t_end)
+            return status, k_out
         # the collocation polynomial of this step relative to y_{n+1}, for the next start
         for m in range(n):
             pq[0, m] = -zq[2, m]
@@ -628,12 +633,8 @@ def radau_run(
             pq[2, m] = zq[1, m] - zq[2, m]
             pv[2, m] = zv[1, m] - zv[2, m]
         h_prev = h
-        q[:] = q1
-        v[:] = v1
-        acc[:] = a1
-        t = t_end if last else t + h
+        t = t_new
         steps += 1
-        stats[0] += 1
         fac = 10.0 if err == 0.0 else min(10.0, max(0.2, 0.9 * err ** -0.25))
         h = min(h * fac, h_max, h_cap)
         h_cap *= 1.02  # relax the cap learnt from Newton failures, slowly
