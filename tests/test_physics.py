@@ -147,3 +147,23 @@ def test_paper_model_energy_is_not_conserved_but_bounded():
         fw.simulate("model-R", overrides=["simulation.integrator=sdirk4", "simulation.t_end=2.0"])
     assert 1.2 < info.value.time < 1.8
     assert "diverged" in str(info.value)
+
+
+def test_points_of_interest_between_nodes():
+    """With n_e = 12 the points at 20/40/60/80 % of L_o are not nodes: they come from Eq. 4."""
+    from flexwing.ancf.element import shape_functions
+
+    wing = fw.WingModel(elements=12)
+    rng = np.random.default_rng(5)
+    e = wing.straight(0.3) + 1e-2 * rng.standard_normal(wing.mesh.coordinates)
+    pts = (wing.point_matrix @ e).reshape(-1, 2)
+    l = wing.mesh.element_length
+    for frac, p in zip(fw.POINTS.values(), pts):
+        s = frac * wing.outer_length
+        j = min(int(s / l), wing.elements - 1)
+        sf = shape_functions(s / l - j, l)
+        blocks = e[4 * j: 4 * j + 8].reshape(4, 2)
+        assert np.allclose(p, sf @ blocks, atol=1e-14)
+    straight = (wing.point_matrix @ wing.straight(0.0)).reshape(-1, 2)
+    expect = wing.inner_length + np.array(list(fw.POINTS.values())) * wing.outer_length
+    assert np.allclose(straight[:, 0], expect) and np.allclose(straight[:, 1], 0.0)
