@@ -10,9 +10,11 @@ run, reduced to a few numbers by :mod:`flexwing.analysis` (:data:`METRICS`).
   value fails at once with a :class:`~flexwing.ConfigError` naming it.
 * :class:`SweepStore` is a Zarr (format 2) directory with one dimension per varied key. It is
   created complete (every point ``pending``) and each finished point is written into it as
-  soon as it arrives: its numbers first, then ``completed_at``, then ``status`` (``ok`` or
-  ``failed``, with ``message``). Zarr writes each chunk atomically, so an interrupted sweep
-  loses only the points that were running. The sweep's definition is kept in the store's attrs;
+  soon as it arrives (points finishing less than :data:`WRITE_INTERVAL` after the last write
+  are written with the next ones, and always before the driver exits, Ctrl-C and SIGTERM
+  included): its numbers first, then ``completed_at``, then ``status`` (``ok`` or ``failed``,
+  with ``message``). Zarr writes each chunk atomically, so an interrupted sweep loses only the
+  points that were running (a SIGKILL, also at most the last 0.5 s of finished points). The sweep's definition is kept in the store's attrs;
   running the same sweep again computes only the points that are still pending, and a
   different sweep is refused rather than mixed in.
 * :func:`run_sweep` runs the pending points: in this process (``workers=1``), on a local
@@ -78,6 +80,10 @@ TEXTS: dict[str, tuple[str, str]] = {
 }
 
 PENDING, OK, FAILED = "pending", "ok", "failed"
+
+#: Finished points that arrive less than this many seconds after the last write are written
+#: together with the next ones (a write of all the variables costs some 30 ms).
+WRITE_INTERVAL = 0.5
 _FREQUENCY_KEYS = ("flapping.frequency_ratio", "flapping.frequency_hz")
 
 
@@ -510,15 +516,29 @@ class SweepStore:
         return [tuple(int(i) for i in idx) for idx in np.argwhere(todo)]
 
     def write(self, index: tuple[int, ...], result: dict) -> None:
-        """Write one point; ``status`` last, so a point is done only once all is written."""
+        """Write one point (see :meth:`write_many`)."""
+        self.write_many([(index, result)])
+
+    def write_many(self, items: list[tuple[tuple[int, ...], dict]]) -> None:
+        """Write finished points: their numbers and texts, then ``completed_at``, then
+        ``status`` last, so that a point counts as done only once all of it is written."""
+        if not items:
+            return
         g = self.group
+        coords = tuple(np.array([idx[d] for idx, _ in items]) for d in range(len(items[0][0])))
+
+        def put(name, values):
+            g[name].set_coordinate_selection(coords, np.asarray(values))
+
         for name in (*METRICS, *EXTRAS):
             if name != "completed_at":
-                g[name][index] = float(result.get(name, math.nan))
-        g["message"][index] = str(result.get("message", ""))[: int(TEXTS["message"][0][2:])]
-        g["worker"][index] = str(result.get("worker", ""))[: int(TEXTS["worker"][0][2:])]
-        g["completed_at"][index] = time.time()
-        g["status"][index] = result["status"]
+                put(name, [float(r.get(name, math.nan)) for _, r in items])
+        for name in ("message", "worker"):
+            width = int(TEXTS[name][0][2:])
+            put(name, np.array([str(r.get(name, ""))[:width] for _, r in items],
+                               dtype=TEXTS[name][0]))
+        put("completed_at", np.full(len(items), time.time()))
+        put("status", np.array([r["status"] for _, r in items], dtype=TEXTS["status"][0]))
 
     def load(self):
         """The whole store as an in-memory Dataset."""
@@ -741,13 +761,20 @@ def run_sweep(
         results = _serial(tasks) if n == 1 else _pool(tasks, n)
     if on_start is not None:
         on_start(summary)
+    # Finished points are written at once, or, when they finish faster than WRITE_INTERVAL,
+    # in batches at most WRITE_INTERVAL apart (and always before returning or raising).
+    batch: list = []
+    last_write = time.monotonic()
     try:
         for index, result in results:
             if isinstance(result, BaseException):
                 summary.errors.append(f"point {sweep.point(index)}: "
                                       f"{type(result).__name__}: {result}")
                 continue
-            store.write(index, result)
+            batch.append((index, result))
+            if time.monotonic() - last_write >= WRITE_INTERVAL:
+                store.write_many(batch)
+                batch, last_write = [], time.monotonic()
             summary.computed += 1
             if result["status"] == OK:
                 summary.ok += 1
@@ -756,6 +783,7 @@ def run_sweep(
             if on_result is not None:
                 on_result(index, result, summary)
     finally:
+        store.write_many(batch)
         close = getattr(results, "close", None)
         if close is not None:
             close()
