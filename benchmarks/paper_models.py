@@ -72,17 +72,30 @@ ERR_TARGET = 1e-4  # m
 WALL_TARGET = 0.05  # s of wall per 6 s simulated (Model 1), scaled by the simulated duration
 MODEL_R_PAPER_T_END = 1.4
 
-#: flexwing settings tried on Model 1 (paper) for the equal-accuracy comparisons.
+#: flexwing settings tried on Model 1 (paper) for the equal-accuracy comparisons; "DEFAULT"
+#: stands for the default integrator (whatever it is when the script runs).
 LADDER = [
-    ("default (sdirk4)", []),
-    ("sdirk4 eliminated", ["simulation.formulation=eliminated"]),
-    ("sdirk4 rtol=1e-7", ["simulation.rtol=1e-7", "simulation.atol=1e-9"]),
-    ("sdirk4 rtol=1e-8", ["simulation.rtol=1e-8", "simulation.atol=1e-10"]),
-    ("sdirk4 rtol=1e-9", ["simulation.rtol=1e-9", "simulation.atol=1e-11"]),
-    ("rk65 rtol=1e-8", ["simulation.integrator=rk65", "simulation.rtol=1e-8", "simulation.atol=1e-10"]),
-    ("rk65 rtol=1e-9", ["simulation.integrator=rk65", "simulation.rtol=1e-9", "simulation.atol=1e-11"]),
-    ("dopri5 rtol=1e-8", ["simulation.integrator=dopri5", "simulation.rtol=1e-8", "simulation.atol=1e-10"]),
+    [],
+    ["simulation.formulation=eliminated"],
+    ["simulation.rtol=1e-5", "simulation.atol=1e-7"],
+    ["simulation.rtol=1e-6", "simulation.atol=1e-8"],
+    ["simulation.rtol=1e-7", "simulation.atol=1e-9"],
+    ["simulation.rtol=1e-8", "simulation.atol=1e-10"],
+    ["simulation.integrator=sdirk4"],
+    ["simulation.integrator=sdirk4", "simulation.rtol=1e-8", "simulation.atol=1e-10"],
+    ["simulation.integrator=rk65", "simulation.rtol=1e-8", "simulation.atol=1e-10"],
+    ["simulation.integrator=rk65", "simulation.rtol=1e-9", "simulation.atol=1e-11"],
+    ["simulation.integrator=dopri5", "simulation.rtol=1e-8", "simulation.atol=1e-10"],
 ]
+
+
+def setting_label(cfg, extra: list[str]) -> str:
+    """'radau5 rtol=0.0003 (default)', 'rk65 rtol=1e-08', ... from the configured integrator."""
+    d = cfg.integrator().describe()
+    label = d["integrator"] + (f" rtol={d['rtol']:g}" if "rtol" in d else f" dt={d.get('dt', 0):g}")
+    if cfg.simulation.formulation != "lagrange":
+        label += f" {cfg.simulation.formulation}"
+    return label + (" (default)" if not extra else "")
 
 
 # --- shared helpers (also used by scaling.py, memory.py, profile_run.py) -------------------
@@ -361,8 +374,10 @@ def bench_models(args, log) -> list[dict]:
                 "cold_error": cold.get("error"),
                 "error_ok": err <= ERR_TARGET,
                 "wall_ok": r["wall_median"] <= target,
-                "note": ("t_end = 1.4 s: with the paper force the preset (3.5 s) diverges"
+                "note": ("t_end = 1.4 s: with the paper force the converged solution diverges near "
+                         "1.45-1.6 s (PAPER_NOTES finding 7), so no reference exists beyond"
                          if model == "model-R" and elastic == "paper" and t_end is None else ""),
+                "integrator": setting_label(cfg, ["x"]),
                 "overrides": over,
             }
             row["ok"] = "yes" if row["error_ok"] and row["wall_ok"] else (
@@ -376,24 +391,35 @@ def bench_models(args, log) -> list[dict]:
 
 
 def model_r_default(log) -> dict:
-    """The preset model-R with the paper force, as ``flexwing run model-R`` runs it."""
+    """The preset model-R with the paper force, as ``flexwing run model-R`` runs it (3.5 s)."""
+    cfg = fw.load_config("model-R")
+    label = setting_label(cfg, [])
     try:
-        ds = fw.simulate("model-R")
-        return {"status": "completed", "t_end": float(ds.attrs["t_end"])}
+        w0 = time.perf_counter()
+        ds = fw.simulate(cfg)
+        return {"status": "completed", "integrator": label, "t_end": float(ds.attrs["t_end"]),
+                "total_s": time.perf_counter() - w0, "tip_y_max": float(ds.y.sel(point="T").max()),
+                "energy_final": float(ds.energy[-1])}
     except fw.SimulationError as exc:
         log(f"  model-R (paper, preset t_end): SimulationError at t = {exc.time:.4g} s ({exc.reason})")
-        return {"status": "SimulationError", "time": exc.time, "reason": exc.reason}
+        return {"status": "SimulationError", "integrator": label, "time": exc.time, "reason": exc.reason}
 
 
 def bench_ladder(args, ref, log) -> list[dict]:
     rows = []
-    for label, extra in LADDER:
+    seen = set()
+    for extra in LADDER:
         over = model_overrides("model-1", "paper", args.horizon) + extra
         cfg = fw.load_config("model-1", over)
-        slow = any(s.startswith("simulation.integrator=") for s in extra)
-        reps = 1 if slow and not args.quick else args.ladder_repeats
-        log(f"  ladder: {label} ({reps} timed runs) ...")
-        r = timed_runs(cfg, reps, warm_full=not slow)
+        label = setting_label(cfg, extra)
+        if cfg.to_toml() in seen:  # e.g. sdirk4 when it is the default
+            continue
+        seen.add(cfg.to_toml())
+        log(f"  ladder: {label} ...")
+        # JIT warm-up on a short run; one timed run first, more if it is short
+        r = timed_runs(cfg, 1, warm_full=False)
+        if r["wall_median"] < 2.0 and args.ladder_repeats > 1:
+            r = timed_runs(cfg, args.ladder_repeats, warm_full=False)
         t, y = tip(r.pop("ds"))
         row = {"setting": label, "overrides": over, **r, "error": max_error(t, y, ref["t"], ref["tip_y"])}
         row["wall_per_6s"] = r["wall_median"] * 6.0 / r["t_end"]
@@ -576,7 +602,8 @@ def main(argv=None) -> dict:
           f"process with a warm cache (median of {args.cold_repeats}). Targets: error <= 1e-4 m, "
           f"wall <= 0.05 s x t_end / 6 s.")
     print_table(rows, [
-        ("model", "model", ""), ("elastic", "elastic", ""), ("t_end", "t_end", ".3g"),
+        ("model", "model", ""), ("elastic", "elastic", ""), ("integrator", "default integrator", ""),
+        ("t_end", "t_end", ".3g"),
         ("steps", "steps", "d"), ("rejected", "rej", "d"), ("force_evaluations", "f-evals", "d"),
         ("tangents", "tangents", "d"), ("newton_per_step", "Newton/step", ".2f"),
         ("wall_ms", "wall ms", ".1f"), ("total_ms", "total ms", ".1f"), ("target_ms", "target ms", ".1f"),
@@ -591,8 +618,10 @@ def main(argv=None) -> dict:
             print(f"  {r['model']} {r['elastic']}: cold start failed: {r['cold_error']}")
     if "model_R_paper_preset" in result:
         d = result["model_R_paper_preset"]
-        print(f"  model-R paper with the preset t_end: {d['status']}"
-              + (f" at t = {d['time']:.4g} s ({d['reason']})" if d["status"] != "completed" else ""))
+        print(f"  model-R paper as the preset runs it (t_end 3.5 s, {d['integrator']}): {d['status']}"
+              + (f" at t = {d['time']:.4g} s ({d['reason']})" if d["status"] != "completed" else
+                 f" (tip y max {d['tip_y_max']:.3f} m; not comparable: no converged reference "
+                 "beyond ~1.45 s)"))
     print("\nModel 1 (paper force): flexwing settings (wall and total per 6 s simulated)")
     print_table(ladder, [("setting", "setting", ""), ("steps", "steps", "d"),
                          ("force_evaluations", "f-evals", "d"), ("wall_per_6s", "wall s", ".4f"),

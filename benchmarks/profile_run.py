@@ -9,8 +9,9 @@
 3. The integrator's counts: steps, rejected steps, force evaluations, tangents,
    factorisations and Newton iterations per step, wall per step and per force evaluation.
 4. Kernel micro-benchmarks (compiled loops around flexwing's kernels at a mid-run state):
-   the cost of one acceleration, residual, Newton matrix, banded LU and banded solve, and the
-   estimated share of each in the integration (count x cost; the rest is the step loop itself).
+   the cost of one acceleration, residual, Newton matrix, tangent (stiffness_band), banded LU
+   and banded solve, and the estimated share of each in the integration (count x cost, with
+   the counts of the integrator in use: sdirk4, radau5 or explicit; the rest is the step loop).
 5. Start-up: ``flexwing run MODEL`` end to end from the shell with a warm numba cache
    (median of ``--cli-repeats`` after one warm-up), beside ``python -c pass``, the imports
    alone, and a fresh process's first and second ``fw.simulate`` (the first loads the cached
@@ -89,6 +90,11 @@ def kernel_costs(system, q, v, t, calls: int) -> dict:
     from flexwing.ancf.mesh import WIDTH, band_lu, band_solve
     from flexwing.equations import acceleration, newton_matrix, residual
 
+    try:
+        from flexwing.equations import stiffness_band
+    except ImportError:  # older kernels
+        stiffness_band = None
+
     @njit
     def loop_acc(t, q, v, sysd, a, n):
         s = 0.0
@@ -110,6 +116,14 @@ def kernel_costs(system, q, v, t, calls: int) -> dict:
         s = 0.0
         for _ in range(n):
             newton_matrix(t, q, v, sysd, c1, c2, out)
+            s += out[0, 0]
+        return s
+
+    @njit
+    def loop_sb(t, q, v, sysd, out, n):
+        s = 0.0
+        for _ in range(n):
+            stiffness_band(t, q, v, sysd, out)
             s += out[0, 0]
         return s
 
@@ -161,6 +175,8 @@ def kernel_costs(system, q, v, t, calls: int) -> dict:
     hg = 1e-3 * 0.25
     nm = np.empty((nq, WIDTH))
     bench("newton_matrix", loop_nm, t, q, v, sysd, hg, hg * hg, nm, calls)
+    if stiffness_band is not None:
+        bench("stiffness_band", loop_sb, t, q, v, sysd, np.empty((nq, WIDTH)), calls)
     try:
         newton_matrix(t, q, v, sysd, hg, hg * hg, nm)
         work = nm.copy()
@@ -327,10 +343,19 @@ def main(argv=None) -> dict:
     result["kernel_us_per_call"] = {n: (None if c is None else 1e6 * c) if not n.endswith("(error)") else c
                                     for n, c in costs.items()}
     cfg = fw.load_config(args.model, overrides)
-    implicit = cfg.simulation.integrator == "sdirk4"
-    counts = ({"residual": st["force_evaluations"], "newton_matrix": st["tangents"],
-               "band_lu": st["factorisations"], "band_solve": st["newton_iterations"] + st["steps"]}
-              if implicit else {"acceleration": st["force_evaluations"]})
+    name = cfg.simulation.integrator
+    if name == "sdirk4":  # one residual and one solve per Newton iteration, one LU per tangent
+        counts = {"residual": st["force_evaluations"], "newton_matrix": st["tangents"],
+                  "band_lu": st["factorisations"], "band_solve": st["newton_iterations"] + st["steps"]}
+        rest_label = "rest (step loop: stage updates, error estimate, output interpolation)"
+    elif name == "radau5":  # accelerations, a tangent and a real + a complex LU per step
+        counts = {"acceleration": st["force_evaluations"], "stiffness_band": st["tangents"],
+                  "band_lu": st["factorisations"] // 2}
+        rest_label = ("rest (complex LU, the reduced real/complex solves, stage transforms, "
+                      "error estimate, output)")
+    else:  # explicit: accelerations only
+        counts = {"acceleration": st["force_evaluations"]}
+        rest_label = "rest (step loop: stage sums, error norm, output interpolation)"
     share = {}
     for name, cnt in counts.items():
         c = costs.get(name)
@@ -339,7 +364,7 @@ def main(argv=None) -> dict:
                            "fraction_of_integration": cnt * c / wall}
     if share:
         rest = wall - sum(s["seconds"] for s in share.values())
-        share["rest (step loop: stage updates, error norm, output interpolation)"] = {
+        share[rest_label] = {
             "seconds": rest, "fraction_of_integration": rest / wall,
             "note": "negative: the isolated kernels cost more than inside the loop (timing noise, "
                     "cache effects)" if rest < 0 else ""}
