@@ -256,6 +256,23 @@ def exact_force(e, l, ea, ei, gx, gw, f, k, want_tangent):
 
 
 @njit(cache=True)
+def max_axial_strain(e, l, gx):
+    """Largest ``| |r'| - 1 |`` at the points ``gx`` (the exact model's axial strain)."""
+    worst = 0.0
+    for g in range(gx.shape[0]):
+        d1, _ = shape_derivatives(gx[g], l)
+        ax = 0.0
+        ay = 0.0
+        for n in range(4):
+            ax += d1[n] * e[2 * n]
+            ay += d1[n] * e[2 * n + 1]
+        eps = abs(np.sqrt(ax * ax + ay * ay) - 1.0)
+        if eps > worst:
+            worst = eps
+    return worst
+
+
+@njit(cache=True)
 def paper_energy(e, l, ea, kt4):
     """Strain energy of the paper's model, ``(EA l eps_bar^2 / 2, e^T K_t e / 2)``."""
     eps = chord_strain(e, l)

@@ -24,8 +24,9 @@ def assemble_force(e, n_e, l, ea, ei, model, kt4, ka4, gx, gw, f, kband, want_ta
     """Global elastic force ``f`` (Eq. 16 or the exact model) and banded tangent ``df/de``.
 
     ``f`` and ``kband`` are zeroed and filled. ``model`` is ``element.PAPER`` or
-    ``element.EXACT``. Returns the largest ``|eps_bar|`` over the elements (for divergence
-    checks).
+    ``element.EXACT``. Returns the largest axial strain magnitude over the elements, in the
+    model's own measure (the chord strain of Eq. 13, or ``|r'| - 1`` at the Gauss points), for
+    the divergence check.
     """
     fe = np.empty(8)
     ke = np.empty((8, 8))
@@ -51,7 +52,7 @@ def assemble_force_ws(e, n_e, l, ea, ei, model, kt4, ka4, gx, gw, f, kband, want
             eps = el.paper_force(ee, l, ea, kt4, ka4, fe, ke, want_tangent)
         else:
             el.exact_force(ee, l, ea, ei, gx, gw, fe, ke, want_tangent)
-            eps = el.chord_strain(ee, l)
+            eps = el.max_axial_strain(ee, l, gx)
         if abs(eps) > worst:
             worst = abs(eps)
         for a in range(8):
