@@ -281,7 +281,7 @@ def integrate(
         if status != k.OK:
             raise SimulationError(
                 f"the simulation stopped at t = {st[0]:.6g} s: {k.STATUS_TEXT[status]}. "
-                + _hint(status, integrator),
+                + _hint(status, system.wing.elastic),
                 float(st[0]),
                 k.STATUS_TEXT[status],
             )
@@ -292,13 +292,19 @@ def integrate(
     return Trajectory(t_out, out_q, out_v, dict(zip(STATS_FIELDS, map(int, stats))), wall)
 
 
-def _hint(status: int, integrator: Integrator) -> str:
+def _hint(status: int, elastic: str) -> str:
     if status in (k.STRAIN_LIMIT, k.NONFINITE):
+        if elastic == "paper":
+            return (
+                "The response has diverged. Try the 'exact' elastic model (the paper's Eq. 16 "
+                "force is not conservative at large deflection), more elements, or a smaller "
+                "flapping amplitude."
+            )
         return (
-            "The response has diverged. Try the 'exact' elastic model (the paper's Eq. 16 "
-            "force is not conservative at large deflection), more elements, or a smaller "
-            "flapping amplitude."
+            "The response has diverged (or left the range of a linear-elastic material). Try "
+            "more elements, a smaller flapping amplitude, tighter tolerances, or raise "
+            "simulation.strain_limit if such strains are intended."
         )
     if status in (k.STEP_UNDERFLOW, k.NEWTON_FAILURE):
-        return "Try the implicit 'sdirk4' integrator, looser tolerances, or more elements."
+        return "Try another integrator (radau5, sdirk4), looser tolerances, or more elements."
     return "Raise the step limit or shorten t_end."
