@@ -168,11 +168,11 @@ def resonance(ds: xr.Dataset, out=None) -> Path:
     if ratio and math.isfinite(f1):
         top = ax.secondary_xaxis("top", functions=(lambda r: r * f1, lambda f: f / f1))
         top.set_xlabel("$f_F$ [Hz]")
-    ax.set_title(f"{_title(ds)}: frequency response of the tip "
+    fig.suptitle(f"{_title(ds)}: frequency response of the tip "
                  f"({int((ds.status.values == 'ok').sum())} of {ds.status.size} points ok)",
                  fontsize=10)
     ax.grid(True, alpha=0.3)
-    fig.legend(handles=handles, fontsize=8, loc="outside right upper")
+    fig.legend(handles=handles, fontsize=8, loc="outside lower center", ncols=min(len(handles), 6))
     path = _default(ds, out, "resonance")
     fig.savefig(path, dpi=150)
     return path
