@@ -58,7 +58,8 @@ def reduced(tmp_path_factory):
     """A reduced reproduction: Models 1 and R, published stiffness, t_end = 1.6 s."""
     out = tmp_path_factory.mktemp("repro")
     result = CliRunner().invoke(main, ["reproduce", "--out", str(out), "--models", "1,R",
-                                       "--variant", "published", "--t-end", "1.6", "--no-runs"])
+                                       "--variant", "published", "--t-end", "1.6", "--no-runs",
+                                       "--docs", str(out / "docs")])
     assert result.exit_code == 0, result.output
     return out, result.output
 
@@ -84,6 +85,12 @@ def test_reduced_reproduce_writes_figures_summary_and_report(reduced):
     for needle in ("f1", "f2", "f3", "Model 1: maximum tip height", "Rigid wing", "Model R"):
         assert any(q.startswith(needle) for q in quantities), needle
     assert (out / "comparison.md").read_text().startswith("| quantity | paper |")
+    # --docs: the generated page references every published figure it copied
+    page = (out / "docs" / "reproduction.md").read_text()
+    for name in names:
+        assert f"(figures/{name}.png)" in page
+        assert (out / "docs" / "figures" / f"{name}.png").read_bytes().startswith(PNG)
+    assert "| quantity | paper |" in page and "## The stiffness finding" in page
 
 
 def test_report_parses_and_references_every_figure(reduced):

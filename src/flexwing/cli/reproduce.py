@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import shlex
 import sys
 
@@ -26,8 +28,10 @@ from . import main, user_errors
 @click.option("--set", "sets", multiple=True, metavar="KEY=VALUE",
               help="override a config key in every run (quick checks only)")
 @click.option("-q", "--quiet", is_flag=True, help="print only the final line")
+@click.option("--docs", type=click.Path(file_okay=False),
+              help="also write DIR/reproduction.md and the published figures to DIR/figures")
 @user_errors
-def reproduce(out, models, variant, vector, no_runs, t_end, sets, quiet):
+def reproduce(out, models, variant, vector, no_runs, t_end, sets, quiet, docs):
     """Reproduce the paper's Figs. 3-6 and headline numbers; write OUT/report.html."""
     from ..reproduce import reproduce as run_pipeline
 
@@ -36,8 +40,26 @@ def reproduce(out, models, variant, vector, no_runs, t_end, sets, quiet):
     log = (lambda s: None) if quiet else click.echo
     summary = run_pipeline(out=out, models=models, variant=variant, vector=vector,
                            save_runs=not no_runs, overrides=overrides, command=command, log=log)
+    if docs:
+        _write_docs(Path(out), Path(docs), summary)
+        if not quiet:
+            click.echo(f"wrote {Path(docs) / 'reproduction.md'} and {Path(docs) / 'figures'}")
     if quiet:
         click.echo(f"wrote {out}/report.html in {summary['total_seconds']:.1f} s")
+
+
+def _write_docs(out: Path, docs: Path, summary: dict) -> None:
+    """The generated page and the published-stiffness PNGs, re-encoded with 128 colours."""
+    from PIL import Image
+
+    (docs / "figures").mkdir(parents=True, exist_ok=True)
+    (docs / "reproduction.md").write_text((out / "reproduction.md").read_text(encoding="utf-8"),
+                                          encoding="utf-8")
+    for fig in summary["figures"]:
+        if fig["variant"] == "published":
+            with Image.open(out / f"{fig['name']}.png") as img:
+                img.convert("RGB").quantize(128).save(docs / "figures" / f"{fig['name']}.png",
+                                                      optimize=True)
 
 
 @main.command()
