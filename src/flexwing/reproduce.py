@@ -683,6 +683,18 @@ def divergence_notes(runs: dict) -> list[str]:
     return notes
 
 
+MODEL_R_NOTE = (
+    "Model R as specified (paper's force model, Eqs. 13-16, n_e = 5) and the integrator: the "
+    "converged solution of these equations diverges soon after the flapping stops (PAPER_NOTES "
+    "finding 7: an explicit dopri5 run at rtol 1e-10 stops at t = 1.58 s, sdirk4 at its default "
+    "tolerance at 1.36 s, both with the divergence error). The default radau5 damps the stiff "
+    "modes that carry the instability and the run stays bounded, but its energy after the stop "
+    "is not conserved (the force of Eq. 16 is not the gradient of an energy); the exact "
+    "(conservative) force model conserves it to the integrator tolerance. Use the alternatives "
+    "in the table for physics; the as-specified row shows what the paper's model gives."
+)
+
+
 def docs_page(summary: dict, rows: list[dict], figure_dir: str = "figures") -> str:
     """The Markdown page ``docs/reproduction.md``, generated from one run's summary."""
     runs_md = ["| run | status | integrator | steps | wall [s] |", "|---|---|---|---|---|"]
@@ -719,6 +731,8 @@ def docs_page(summary: dict, rows: list[dict], figure_dir: str = "figures") -> s
         "## Runs that diverged",
         "",
         *[f"* {d}" for d in div],
+        "",
+        MODEL_R_NOTE,
         "",
         "## Comparison with the paper",
         "",
