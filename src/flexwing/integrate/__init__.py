@@ -199,7 +199,12 @@ class SDIRK(Integrator):
 
 
 class Radau(Integrator):
-    """Adaptive Radau IIA of order 5 (stiffly accurate, L-stable), Newton on the tangent."""
+    """Adaptive Radau IIA of order 5 (stiffly accurate, L-stable), Newton on the tangent.
+
+    Made for the 1e-6..1e-3 tolerance range of engineering runs; below rtol ~1e-7 the
+    simplified Newton iteration contracts slowly on the stiff axial modes and the steps become
+    small (Model 1 at rtol 1e-8: ~1e6 steps). For references use ``rk65``.
+    """
 
     name = "radau5"
     kind = "implicit, adaptive"
