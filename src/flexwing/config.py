@@ -24,6 +24,7 @@ from pydantic import (
 )
 
 from . import flapping as fl
+from .integrate import DEFAULT as DEFAULT_INTEGRATOR
 from .integrate import Integrator
 from .wing import ElasticModel, WingModel
 
@@ -113,7 +114,7 @@ class SimulationSection(_Section):
     t_end: PositiveFloat | None = Field(
         None, description="end time [s]; default: ramp + 5 cycles (RF: stop + 2 s)"
     )
-    integrator: str = Field("radau5", description="one of the registered integrators")
+    integrator: str = Field(DEFAULT_INTEGRATOR, description="one of the registered integrators")
     dt: PositiveFloat | None = Field(None, description="fixed step [s] (rk6, rk4, sdirk4)")
     rtol: PositiveFloat | None = Field(None, description="relative tolerance (adaptive)")
     atol: PositiveFloat | None = Field(None, description="absolute tolerance (adaptive)")

@@ -58,10 +58,8 @@ class Trajectory:
 
 
 class Integrator:
-    """Base class. Subclasses set ``name``, ``kind`` and implement :meth:`_advance`.
-
-    Contract: ``advance`` integrates from the state's time to ``t_stop``, fills the output
-    samples whose times it passes, and returns a status code of :mod:`.kernels`.
+    """Base class. Subclasses set ``name`` and ``kind`` and implement :meth:`advance`,
+    :meth:`initial_step` and :meth:`describe`; defining a subclass registers it by ``name``.
     """
 
     name: ClassVar[str] = ""
@@ -86,10 +84,22 @@ class Integrator:
     def create(cls, name: str, **settings) -> Integrator:
         return cls.get(name)(**{k: v for k, v in settings.items() if v is not None})
 
+    def advance(self, sysd, q, v, acc, st, t_stop, t_end, strain_limit, t_out, k_out, out_q,
+                out_v, stats) -> tuple[int, int]:
+        """Integrate from ``st[0]`` past ``t_stop`` (soft) without passing ``t_end`` (hard).
+
+        Updates the state ``q, v, acc`` and ``st = [t, h]`` in place, fills the output samples
+        ``t_out[k_out:]`` that its steps cover and accumulates ``stats`` (see
+        :mod:`.kernels`). Returns ``(status, k_out)`` with a status code of :mod:`.kernels`.
+        """
+        raise NotImplementedError
+
     def initial_step(self, t_end: float) -> float:
+        """The first step size to try (the fixed step of a fixed-step method)."""
         raise NotImplementedError
 
     def describe(self) -> dict:
+        """The settings, for the result's attributes."""
         raise NotImplementedError
 
 
