@@ -513,8 +513,8 @@ def radau_run(
             return NONFINITE, k_out
         stats[4] += 2
         for i in range(n):
-            sc_q[i] = atol + rtol * abs(q[i])
-            sc_v[i] = atol + rtol * abs(v[i])
+            sc_q[i] = 1.0 / (atol + rtol * abs(q[i]))  # inverse scales: no division in loops
+            sc_v[i] = 1.0 / (atol + rtol * abs(v[i]))
         # starting values Z from the previous collocation polynomial (nodes 0, c1, c2, 1)
         if h_prev > 0.0:
             for k in range(3):
@@ -571,8 +571,10 @@ def radau_run(
                 wq[2, m] += xqc[m].imag
                 wv[1, m] += xvc[m].real
                 wv[2, m] += xvc[m].imag
-                nrm += (xq[m] / sc_q[m]) ** 2 + (xqc[m].real / sc_q[m]) ** 2 + (xqc[m].imag / sc_q[m]) ** 2
-                nrm += (xv[m] / sc_v[m]) ** 2 + (xvc[m].real / sc_v[m]) ** 2 + (xvc[m].imag / sc_v[m]) ** 2
+                wq_ = sc_q[m] * sc_q[m]
+                wv_ = sc_v[m] * sc_v[m]
+                nrm += wq_ * (xq[m] ** 2 + xqc[m].real ** 2 + xqc[m].imag ** 2)
+                nrm += wv_ * (xv[m] ** 2 + xvc[m].real ** 2 + xvc[m].imag ** 2)
             nrm = np.sqrt(nrm / (6 * n))
             for k in range(3):
                 for m in range(n):
