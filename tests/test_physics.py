@@ -167,3 +167,15 @@ def test_points_of_interest_between_nodes():
     straight = (wing.point_matrix @ wing.straight(0.0)).reshape(-1, 2)
     expect = wing.inner_length + np.array(list(fw.POINTS.values())) * wing.outer_length
     assert np.allclose(straight[:, 0], expect) and np.allclose(straight[:, 1], 0.0)
+
+
+@pytest.mark.parametrize("integrator", ["radau5", "sdirk4", "dopri5"])
+def test_progress_chunks_do_not_change_the_result(integrator):
+    """The CLI integrates in chunks (for its progress bar); the library in one call."""
+    ov = ["simulation.t_end=0.6", f"simulation.integrator={integrator}"]
+    whole = fw.simulate("model-1", overrides=ov)
+    calls = []
+    chunked = fw.simulate("model-1", overrides=ov, progress=lambda t, t_end: calls.append(t))
+    assert len(calls) == 50
+    assert whole.attrs["stats_steps"] == chunked.attrs["stats_steps"]
+    assert float(np.abs(whole.e - chunked.e).max()) == 0.0

@@ -226,6 +226,7 @@ class Radau(Integrator):
         self.newton_max = int(newton_max)
         self.newton_tol = max(10 * 2.2e-16 / self.rtol, min(0.03, self.rtol**0.5))
         self.err_v = bool(error_on_velocity)
+        self._mem = None  # state carried between calls of one run
 
     def initial_step(self, t_end):
         return min(1e-4, self.h_max)
@@ -236,10 +237,12 @@ class Radau(Integrator):
 
     def advance(self, sysd, q, v, acc, st, t_stop, t_end, strain_limit, t_out, k_out, out_q, out_v, stats):
         r = RADAU5
+        if self._mem is None or self._mem.size != 2 + 6 * q.size or st[0] == 0.0:
+            self._mem = np.zeros(2 + 6 * q.size)  # a fresh run (see radau_run's mem)
         return k.radau_run(
             r.c, r.t, r.t_inv, r.mu_real, r.mu_complex, r.e, sysd, q, v, acc, st, t_stop,
             t_end, self.rtol, self.atol, 1e-12, self.h_max, strain_limit, t_out, k_out, out_q,
-            out_v, stats, 2**62, self.newton_max, self.newton_tol, self.err_v,
+            out_v, stats, 2**62, self.newton_max, self.newton_tol, self.err_v, self._mem,
         )
 
 
@@ -286,6 +289,9 @@ def integrate(
     st = np.array([0.0, integrator.initial_step(t_end)])
     k_out = 1
     bounds = np.linspace(0.0, t_end, max(1, chunks) + 1)[1:]
+    # load (or compile) the step loop before the clock starts: a call that takes no step
+    integrator.advance(system.sysd, q, v, acc, st, 0.0, float(t_end), strain_limit, t_out,
+                       k_out, out_q, out_v, stats)
     wall = 0.0
     for t_stop in bounds:
         w0 = time.perf_counter()

@@ -442,7 +442,7 @@ def _shift_solve(lu, mu, mt, sysd, rq, rv, xq, xv, tmp):
 def radau_run(
     c_tab, t_mat, t_inv, mu_r, mu_c, e_err,
     sysd, q, v, acc, st, t_stop, t_end, rtol, atol, h_min, h_max, strain_limit,
-    t_out, k_out, out_q, out_v, stats, max_steps, newton_max, newton_tol, err_v,
+    t_out, k_out, out_q, out_v, stats, max_steps, newton_max, newton_tol, err_v, mem,
 ):
     """Adaptive Radau IIA (order 5) with simplified Newton on the analytic tangent.
 
@@ -453,6 +453,10 @@ def radau_run(
     steps at half the failed size, the cap relaxing by 2 % per accepted step: without it the
     error controller keeps proposing steps that Newton cannot converge at (on Model 1 the cap
     cut the failed attempts from 9000 to 60 and the force evaluations by 4x).
+
+    ``mem`` (``2 + 6 n`` numbers: the last step size, the cap and the last collocation
+    polynomial) carries that state from one call to the next, so that splitting a run into
+    chunks does not change it; zeros mean a fresh start.
     """
     n = q.shape[0]
     mt = sysd[8]
@@ -483,10 +487,10 @@ def radau_run(
     sc_q = np.empty(n)
     sc_v = np.empty(n)
     # previous step's collocation points (for the starting values)
-    pq = np.zeros((3, n))
-    pv = np.zeros((3, n))
-    h_prev = 0.0
-    h_cap = h_max  # largest step Newton is expected to converge at
+    pq = mem[2 : 2 + 3 * n].reshape((3, n))  # views: updates persist in mem
+    pv = mem[2 + 3 * n : 2 + 6 * n].reshape((3, n))
+    h_prev = mem[0]
+    h_cap = mem[1] if mem[1] > 0.0 else h_max  # largest step Newton is expected to converge at
     t = st[0]
     h = st[1]
     steps = 0
@@ -645,4 +649,6 @@ def radau_run(
         st[0] = t
     st[0] = t
     st[1] = h
+    mem[0] = h_prev
+    mem[1] = h_cap
     return OK, k_out
