@@ -64,14 +64,7 @@ def animate(ds: xr.Dataset, out: str | Path | None = None, *, fps: int = 25, spe
 
     with plt.rc_context(pr.STYLE):
         fig, ax = plt.subplots(figsize=(7.2, 5.4))
-        xs_all = np.concatenate([[0.0], x.ravel(), rx.ravel()])
-        ys_all = np.concatenate([[0.0], y.ravel(), ry.ravel()])
-        pad = 0.06 * max(np.ptp(xs_all), np.ptp(ys_all))
-        ax.set_xlim(min(xs_all.min(), 0.0) - pad, xs_all.max() + pad)
-        ax.set_ylim(ys_all.min() - pad, ys_all.max() + pad)
-        ax.set_aspect("equal", adjustable="box")
-        ax.set_xlabel("x [m]")
-        ax.set_ylabel("y [m]")
+        pr.frame_xy(ax, x, y, rx, ry)
         ax.plot(0, 0, "ko", ms=4)
         step = max(1, (idx[-1] - idx[0]) // 1500)  # faint paths, thinned: redrawn every frame
         sel = slice(idx[0], idx[-1] + 1, step)

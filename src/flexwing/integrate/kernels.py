@@ -79,6 +79,14 @@ def _hermite_out(t0, h, q0, v0, a0, q1, v1, a1, t_out, k_out, out_q, out_v, t_en
 
 
 @njit(cache=True)
+def _clip(t, h, t_end):
+    """``(h, last)``: the step shortened to land exactly on ``t_end`` when it would pass it."""
+    if t + h >= t_end:
+        return t_end - t, True
+    return h, False
+
+
+@njit(cache=True)
 def _accept(t, h, last, t_end, q, v, acc, q1, v1, a1, worst, strain_limit,
             t_out, k_out, out_q, out_v, stats):
     """Check and take a step ``(q, v, acc) <- (q1, v1, a1)``; fill the samples it covers.
@@ -141,11 +149,8 @@ def explicit_run(
         if steps >= max_steps:
             st[0] = t
             return MAX_STEPS, k_out
-        last = False
         h_try = h
-        if t + h >= t_end:
-            h = t_end - t
-            last = True
+        h, last = _clip(t, h, t_end)
         kq[0, :] = v
         kv[0, :] = acc
         for i in range(1, s):
@@ -265,11 +270,8 @@ def sdirk_run(
         if steps >= max_steps:
             st[0] = t
             return MAX_STEPS, k_out
-        last = False
         h_try = h
-        if t + h >= t_end:
-            h = t_end - t
-            last = True
+        h, last = _clip(t, h, t_end)
         hg = h * gamma
         ok = newton_matrix(t, q, v, sysd, hg, hg * hg, lu)
         stats[3] += 1
@@ -498,11 +500,8 @@ def radau_run(
         if steps >= max_steps:
             st[0] = t
             return MAX_STEPS, k_out
-        last = False
         h_try = h
-        if t + h >= t_end:
-            h = t_end - t
-            last = True
+        h, last = _clip(t, h, t_end)
         ok = stiffness_band(t, q, v, sysd, kq)
         stats[3] += 1
         if not ok:

@@ -231,8 +231,13 @@ def draw_xy(ax, ds: xr.Dataset, points=POINT_NAMES, snapshots: bool = True) -> N
                         bbox={"fc": "white", "ec": "none", "alpha": 0.8, "pad": 1.0}, zorder=7)
     ax.plot(0, 0, marker="o", color="black", ms=4, zorder=6)
     ax.annotate("O", (0, 0), textcoords="offset points", xytext=(-4, -3), ha="right", fontsize=9)
-    xs_all = np.concatenate([[0.0], w.x.values.ravel(), w.rigid_x.values.ravel()])
-    ys_all = np.concatenate([[0.0], w.y.values.ravel(), w.rigid_y.values.ravel()])
+    frame_xy(ax, w.x.values, w.y.values, w.rigid_x.values, w.rigid_y.values)
+
+
+def frame_xy(ax, x, y, rx, ry) -> None:
+    """Equal-aspect xy axes that hold O, the flexible and the rigid wing, with labels."""
+    xs_all = np.concatenate([[0.0], np.ravel(x), np.ravel(rx)])
+    ys_all = np.concatenate([[0.0], np.ravel(y), np.ravel(ry)])
     pad = 0.06 * max(np.ptp(xs_all), np.ptp(ys_all))
     ax.set_xlim(min(xs_all.min(), 0.0) - pad, xs_all.max() + pad)
     ax.set_ylim(ys_all.min() - pad, ys_all.max() + pad)
