@@ -45,6 +45,8 @@ _HASH_LENGTH = 16
 
 #: The folder chosen by :func:`configure` (None before, or if none could be used).
 CACHE_DIR: str | None = None
+#: Whether :func:`configure` created that folder (an empty cache: every kernel compiles).
+CREATED = False
 
 
 #: Top-level imports (kernels cannot import, so what they compile in comes from these).
@@ -141,7 +143,7 @@ def _user_cache_home() -> Path:
 def configure(package_dir: str | Path) -> str:
     """Point numba's cache at the hash folder of ``package_dir``'s kernel sources; return the
     previous ``numba.config.CACHE_DIR`` (to restore once the kernels are decorated)."""
-    global CACHE_DIR
+    global CACHE_DIR, CREATED
     from numba.core import config
 
     previous = config.CACHE_DIR
@@ -171,6 +173,7 @@ def configure(package_dir: str | Path) -> str:
             if new:
                 _prune(base, digest)
             CACHE_DIR = str(folder)
+            CREATED = new
             config.CACHE_DIR = CACHE_DIR
             break
     return previous

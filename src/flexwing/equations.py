@@ -363,11 +363,12 @@ def full_acceleration(t, q, v, sd, a, acc):
     """The full ``e_ddot`` into ``acc`` from the integrated ``q_ddot = a`` (node A's rows:
     ``b(t)`` in the eliminated form); ``sd.work`` holds ``e``, ``ed`` and ``f`` of ``t``."""
     acceleration(t, q, v, sd, a)
-    if sd.formulation == LAGRANGE:
-        acc[:] = a
-    else:
-        acc[:4] = sd.work.b
-        acc[4:] = a
+    off = acc.shape[0] - a.shape[0]  # 0 in the Lagrange form, node A's 4 in the eliminated
+    b = sd.work.b
+    for i in range(off):
+        acc[i] = b[i]
+    for i in range(a.shape[0]):
+        acc[off + i] = a[i]
 
 
 # --- the Python side -------------------------------------------------------------------
@@ -495,6 +496,19 @@ class System:
         return a
 
 
+@njit(cache=True)
+def _force_only(t, e, ed, forces, scratch, f, kq, kv):
+    """:func:`~flexwing.forces.physical_force` without Jacobians (a constant flag: the element
+    kernels compiled for the dynamics serve, not a third version for a run-time flag)."""
+    return physical_force(t, e, ed, forces, scratch, f, kq, kv, False)
+
+
+@njit(cache=True)
+def _force_and_tangent(t, e, ed, forces, scratch, f, kq, kv):
+    """:func:`~flexwing.forces.physical_force` with Jacobians (see :func:`_force_only`)."""
+    return physical_force(t, e, ed, forces, scratch, f, kq, kv, True)
+
+
 def physical_force_at(forces: Forces, e, ed=None, t: float = 0.0, jacobians: bool = False):
     """``f``, and with ``jacobians`` the dense ``df/de`` and ``df/de_dot``, at one state
     (full coordinates). The Python face of :func:`flexwing.forces.physical_force`."""
@@ -504,7 +518,8 @@ def physical_force_at(forces: Forces, e, ed=None, t: float = 0.0, jacobians: boo
     f = np.empty(n)
     kq = np.empty((n, WIDTH))
     kv = np.empty((n, WIDTH))
-    physical_force(float(t), e, ed, forces, new_scratch(), f, kq, kv, jacobians)
+    kernel = _force_and_tangent if jacobians else _force_only
+    kernel(float(t), e, ed, forces, new_scratch(), f, kq, kv)
     if not jacobians:
         return f
     return f, band_to_dense(kq), band_to_dense(kv)

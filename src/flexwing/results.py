@@ -158,7 +158,8 @@ def _derived(t, es, eds, sd, theta, thd, thdd, ua, ub, vload, ke, lam, resid, ac
             for i in range(4, n):
                 acc[i] = a[i - 4]
         if accs.shape[0] == t.shape[0]:
-            accs[k] = acc
+            for i in range(n):
+                accs[k, i] = acc[i]
         ua[k], ub[k] = elastic_energy(e, el.model, el.length, el.gauss_x, el.gauss_w, el.ea,
                                       el.ei, el.ea_length, el.bending, scratch.fe, scratch.ke)
         s = 0.0  # 1/2 e_dot^T M e_dot, and the load's potential -load . e

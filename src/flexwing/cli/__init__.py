@@ -114,6 +114,9 @@ class _Main(click.Group):
 @click.version_option(__version__, prog_name="flexwing")
 def main() -> None:
     """Flexible flapping wings with 2D ANCF beams (Silva & Bueno, Drones 2024)."""
+    from .. import compile_notice
+
+    compile_notice.install()  # a compilation of more than 2 s is announced on stderr
 
 
 def _overrides(t_end, integrator, formulation, elastic, sets) -> list[str]:

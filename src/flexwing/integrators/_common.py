@@ -198,9 +198,11 @@ def accept_step(state, h, last, q1, v1, a1, worst, limits, samples):
         return STRAIN_LIMIT
     t = state.clock[0]
     hermite_output(t, h, state.q, state.v, state.acc, q1, v1, a1, samples, limits.t_end)
-    state.q[:] = q1
-    state.v[:] = v1
-    state.acc[:] = a1
+    q, v, acc = state.q, state.v, state.acc
+    for i in range(q.shape[0]):  # loops: a slice copy compiles a shape-error message
+        q[i] = q1[i]
+        v[i] = v1[i]
+        acc[i] = a1[i]
     state.stats[STEPS] += 1
     state.clock[0] = limits.t_end if last else t + h
     return OK
