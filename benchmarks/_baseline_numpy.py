@@ -272,7 +272,7 @@ class NumpyWing:
 
 def rhs_agreement(cfg, samples: int = 20, seed: int = 0) -> dict:
     """Max relative difference of ``e_ddot`` (numpy baseline vs flexwing) at random states."""
-    from flexwing.simulate import prepare
+    from flexwing.simulation import prepare
 
     system, f1, _ = prepare(cfg)
     if system.code != 1:

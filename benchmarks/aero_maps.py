@@ -54,7 +54,7 @@ import numpy as np  # noqa: E402
 
 import flexwing as fw  # noqa: E402
 from flexwing import analysis as an  # noqa: E402
-from flexwing.simulate import prepare  # noqa: E402
+from flexwing.simulation import prepare  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 FIGURES = ROOT / "docs" / "figures"

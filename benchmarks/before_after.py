@@ -24,7 +24,7 @@ from pathlib import Path
 WORKER = r"""
 import json, sys, time
 import flexwing as fw
-sim = sys.modules["flexwing.simulate"]
+sim = sys.modules.get("flexwing.simulation") or sys.modules["flexwing.simulate"]
 model, repeats = sys.argv[1], int(sys.argv[2])
 post = []
 # the post-processing: build_result (numpy) in newer trees, build_dataset in older ones

@@ -1,31 +1,100 @@
 #!/usr/bin/env python
-"""Regression of the tip trajectories between two source trees (issue 8's refactor check).
+"""Regression of the results between two source trees (the refactors' check).
 
-    PYTHONPATH=OLD/src python benchmarks/regression.py store before.npz
-    python benchmarks/regression.py store after.npz
+    PYTHONPATH=OLD/src python benchmarks/regression.py store before.npz [--rtol 1e-9]
+    python benchmarks/regression.py store after.npz [--rtol 1e-9]
     python benchmarks/regression.py compare before.npz after.npz
 
-``store`` runs every preset in both formulations and both elastic models (Model 0 to 1 s)
-and Model 1 for 0.3 s with every integrator in both formulations (rk6 and rk4 at dt 1e-5),
-and saves the tip x, y, the joint torque and the energy of each. ``compare`` prints the
-largest differences (tip in m, torque and energy relative to their peaks).
+``store`` runs every preset in both formulations and both elastic models (Model 0 to 1 s),
+Model 1 for 0.3 s with every integrator in both formulations (rk6 and rk4 at dt 1e-5), and
+the designs of :data:`DESIGNS` on Model 1 (2 s: gravity, point masses, taper, a massive inner
+wing, a static start, both damping models, the air with DeLaurier's switch, attached and
+blended, controlled resonant flapping), and saves the tip x, y, the joint torque and the
+energy of each, with the run's scalar outputs (``flexwing run --json``); and the scalar
+outputs of ``flexwing statics`` and ``flexwing modes`` for the designs where they apply.
+``--rtol`` sets ``simulation.rtol`` of the adaptive runs (``atol = rtol / 100``), e.g. 1e-9
+for a comparison that the integrator's error does not blur. ``compare`` prints the largest
+differences (tip in m, torque and energy relative to their peaks, scalars relative) and the
+worst of each kind.
 """
 
 from __future__ import annotations
 
+import contextlib
+import io
+import json
 import sys
 
 import numpy as np
 
+_AIR = ["aero.model=strip", "aero.forward_speed=8"]
+_RAYLEIGH = ["damping.model=rayleigh", "damping.ratio=0.02"]
+#: Model 1 designs (overrides), each run for 2 s in the Lagrange form.
+DESIGNS = {
+    "gravity": ["gravity.acceleration=9.81"],
+    "point_masses": ["point_masses=[{position=1.0, mass=0.02}, {position=0.5, mass=0.01, "
+                     "rotary_inertia=1e-5}]"],
+    "taper": ["section.area_tip=4.8e-5", "section.inertia_tip=2e-10"],
+    "inner_wing": ["wing.inner_mass=0.05", "wing.inner_inertia=0.002"],
+    "static_start": ["gravity.acceleration=9.81", "simulation.initial_state=static"],
+    "rayleigh": _RAYLEIGH,
+    "rayleigh_two_ratios": ["damping.model=rayleigh", "damping.ratios=[0.02, 0.02]"],
+    "viscoelastic": ["damping.model=viscoelastic", "damping.ratio=0.02",
+                     "simulation.elastic=exact"],
+    "air_switch": _AIR,
+    "air_attached": _AIR + ["aero.stall_angle_deg=89"],
+    "air_blend": _AIR + ["aero.stall_transition_deg=2"],
+    "air_rayleigh_exact": _AIR + _RAYLEIGH + ["simulation.elastic=exact",
+                                              "simulation.formulation=eliminated"],
+    "crf": _RAYLEIGH + ["flapping.strategy=CRF", "flapping.frequency_ratio=1.0",
+                        "flapping.target_tip_amplitude=0.3", "flapping.cycles=6"],
+}
+#: Designs whose statics (gravity, a tip force) and modes are compared too.
+STATIC_DESIGNS = ("gravity", "point_masses", "taper", "air_switch", "rayleigh")
 
-def store(path: str) -> None:
+
+def _cli_json(args: list[str]) -> dict:
+    """``flexwing ARGS --json`` in this process."""
+    from flexwing.cli import main
+
+    out = io.StringIO()
+    with contextlib.redirect_stdout(out):
+        main(args + ["--json"], standalone_mode=False)
+    return json.loads(out.getvalue())
+
+
+def _scalars(summary: dict) -> np.ndarray:
+    """The numbers of a JSON summary, in key order (lists flattened; not numbers dropped)."""
+    vals = []
+    for key in sorted(summary):
+        if key in ("wall_seconds", "steps") or key.startswith("verify"):
+            continue
+        v = summary[key]
+        for x in (v if isinstance(v, list) else [v]):
+            if isinstance(x, (int, float)) and not isinstance(x, bool):
+                vals.append(float(x))
+    return np.array(vals)
+
+
+def _tolerance(rtol):
+    return [] if rtol is None else [f"simulation.rtol={rtol}", f"simulation.atol={rtol / 100}"]
+
+
+def store(path: str, rtol: float | None = None) -> None:
     import flexwing as fw
+    from flexwing.cli import run_summary
+    from flexwing.results import as_dataset
+    try:
+        from flexwing.simulation import simulate_result
+    except ImportError:  # older trees
+        from flexwing.simulate import simulate_result
 
+    tight = _tolerance(rtol)
     res = {}
     for p in fw.preset_names():
         for form in ("lagrange", "eliminated"):
             for el in ("paper", "exact"):
-                ov = [f"simulation.formulation={form}", f"simulation.elastic={el}"]
+                ov = [f"simulation.formulation={form}", f"simulation.elastic={el}"] + tight
                 if p.startswith("model-0"):
                     ov.append("simulation.t_end=1.0")
                 try:
@@ -39,6 +108,17 @@ def store(path: str) -> None:
             ov = [f"simulation.formulation={form}", f"simulation.integrator={integ}",
                   "simulation.t_end=0.3"] + (["simulation.dt=1e-5"] if integ in ("rk6", "rk4") else [])
             res[f"integ__{integ}__{form}"] = _series(fw.simulate("model-1", overrides=ov))
+    for name, ov in DESIGNS.items():
+        config = fw.load_config("model-1", ["simulation.t_end=2"] + ov + tight)
+        result = simulate_result(config)
+        res[f"design__{name}"] = _series(as_dataset(result))
+        res[f"design__{name}__scalars"] = _scalars(run_summary(result))
+    for name in STATIC_DESIGNS:
+        sets = [a for o in DESIGNS[name] for a in ("--set", o)]
+        res[f"statics__{name}"] = _scalars(_cli_json(
+            ["statics", "model-1", "--tip-force", "0,-2", "--set", "gravity.acceleration=9.81"]
+            + sets))
+        res[f"modes__{name}"] = _scalars(_cli_json(["modes", "model-1"] + sets))
     np.savez(path, **res)
 
 
@@ -49,20 +129,33 @@ def _series(ds) -> np.ndarray:
 
 def compare(before: str, after: str) -> None:
     a, b = np.load(before), np.load(after)
+    worst = {"tip": 0.0, "torque": 0.0, "energy": 0.0, "scalars": 0.0}
     for k in a.files:
         if k not in b.files or a[k].shape != b[k].shape:
             print(f"{k:45s} missing or of another shape")
+            worst["scalars"] = np.inf
             continue
         x, y = a[k], b[k]
+        if x.ndim == 1:  # scalar outputs
+            rel = np.abs(x - y) / np.maximum(np.abs(x), 1e-12)
+            d = float(rel.max()) if rel.size else 0.0
+            worst["scalars"] = max(worst["scalars"], d)
+            print(f"{k:45s} scalars (relative) {d:.1e}")
+            continue
         dtip = np.abs(x[:2] - y[:2]).max()
         dtq = np.abs(x[2] - y[2]).max() / max(np.abs(x[2]).max(), 1e-300)
         de = np.abs(x[3] - y[3]).max() / max(np.abs(x[3]).max(), 1e-300)
+        for key, val in (("tip", dtip), ("torque", dtq), ("energy", de)):
+            worst[key] = max(worst[key], float(val))
         print(f"{k:45s} tip {dtip:.2e} m  torque {dtq:.1e}  energy {de:.1e}")
+    print("worst: " + ", ".join(f"{k} {v:.2e}" for k, v in worst.items()))
 
 
 if __name__ == "__main__":
-    if len(sys.argv) == 3 and sys.argv[1] == "store":
-        store(sys.argv[2])
+    if len(sys.argv) in (3, 5) and sys.argv[1] == "store":
+        if len(sys.argv) == 5 and sys.argv[3] != "--rtol":
+            sys.exit(__doc__)
+        store(sys.argv[2], float(sys.argv[4]) if len(sys.argv) == 5 else None)
     elif len(sys.argv) == 4 and sys.argv[1] == "compare":
         compare(sys.argv[2], sys.argv[3])
     else:

@@ -91,8 +91,11 @@ def refresh(self):
 caching.Cache.load_overload, base.BaseContext.refresh = load_overload, refresh
 
 from flexwing.config import load_config
-import flexwing.simulate
-sim = sys.modules["flexwing.simulate"]  # (the package's name simulate is the function)
+import flexwing
+try:  # the module of the function simulate (named flexwing.simulate in older trees)
+    import flexwing.simulation as sim
+except ImportError:
+    sim = sys.modules["flexwing.simulate"]
 with Phase("load_config"):
     config = load_config(model)
 with Phase("prepare (modal analysis, system)"):

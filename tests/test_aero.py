@@ -16,7 +16,7 @@ from flexwing.aero.strip import SectionConstants, section
 from flexwing.ancf.banded import band_to_dense
 from flexwing.equations import System, physical_force_at
 from flexwing.forces.aero import AeroModel
-from flexwing.simulate import prepare
+from flexwing.simulation import prepare
 
 RHO = 1.225
 

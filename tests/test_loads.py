@@ -155,7 +155,7 @@ def test_max_steps_works_with_its_error():
 
 def test_integrator_holds_no_run_state():
     """One instance, two runs: identical (the state is created per run)."""
-    system = fw.simulate.__globals__["prepare"](fw.load_config("model-1")).system
+    system = fw.simulation.prepare(fw.load_config("model-1")).system
     radau = Integrator.create("radau5")
     a = integrate(system, radau, 0.5, 1e-3)
     b = integrate(system, radau, 0.5, 1e-3)

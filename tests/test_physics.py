@@ -14,7 +14,7 @@ import pytest
 
 import flexwing as fw
 from flexwing.equations import lagrange_eq30_dense
-from flexwing.simulate import prepare
+from flexwing.simulation import prepare
 
 
 @pytest.fixture(scope="module")

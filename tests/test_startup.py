@@ -19,7 +19,7 @@ import flexwing as fw
 from flexwing.checks import run_warnings
 from flexwing.cli import run_summary
 from flexwing.results import Result, as_dataset
-from flexwing.simulate import simulate_result
+from flexwing.simulation import simulate_result
 
 #: Never imported by ``import flexwing`` / ``import flexwing.cli``: plotting, the Dask and
 #: Zarr stack, the file formats, xarray and pandas, scipy's linear algebra and optimisers,
@@ -115,8 +115,9 @@ def test_public_api_names_resolve_lazily():
     from flexwing.io import ResultFileError, load, save
 
     assert (fw.load, fw.save, fw.ResultFileError) == (load, save, ResultFileError)
-    import flexwing.simulate  # noqa: F401 - the submodule must not shadow the function
+    import flexwing.simulation  # the module of the function simulate, of another name
 
-    assert callable(fw.simulate) and fw.simulate.__module__ == "flexwing.simulate"
+    assert callable(fw.simulate) and fw.simulate is flexwing.simulation.simulate
+    assert fw.simulation is flexwing.simulation  # the submodule shadows nothing
     with pytest.raises(AttributeError, match="no attribute 'nonsense'"):
         fw.nonsense

@@ -180,7 +180,7 @@ def test_a_static_start_in_air_is_in_equilibrium():
     under the steady air, so the outer wing's initial acceleration vanishes (the straight
     start accelerates at 274 m/s^2 in generalised coordinates under the same air)."""
     import flexwing as fw
-    from flexwing.simulate import prepare
+    from flexwing.simulation import prepare
 
     sets = ["aero.model=strip", "aero.forward_speed=10", "aero.twist_root_deg=5",
             "aero.twist_tip_deg=5"]

@@ -11,10 +11,12 @@ _numba_cache_previous = _numba_cache.configure(__path__[0])
 from . import flapping  # noqa: E402
 from .config import Config, ConfigError, load_config, preset_names  # noqa: E402
 from .equations import Formulation, System  # noqa: E402
+from .forces.aero import AeroModel  # noqa: E402
+from .forces.damping import DampingModel  # noqa: E402
 from .forces.loads import Gravity  # noqa: E402
 from .integrators import Integrator, SimulationError, integrate  # noqa: E402
 from .modal import Modes, cantilever_frequencies, first_bending_frequency, modal_analysis  # noqa: E402
-from .simulate import simulate  # noqa: E402
+from .simulation import simulate  # noqa: E402
 from .wing import POINTS, ElasticModel, PointMass, WingModel  # noqa: E402
 
 _numba_cache.restore(_numba_cache_previous)
@@ -25,8 +27,10 @@ del _numba_cache_previous
 _LAZY = {"ResultFileError": "io", "load": "io", "save": "io"}
 
 __all__ = [
+    "AeroModel",
     "Config",
     "ConfigError",
+    "DampingModel",
     "ElasticModel",
     "Formulation",
     "Gravity",

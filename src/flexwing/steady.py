@@ -118,7 +118,7 @@ def transient_left(phasors: list[complex], pairs: int = 4) -> float:
 
 
 def run_steady(prepared, steady: SteadyState, samples_per_cycle: int = 64) -> SteadyRun:
-    """Integrate a prepared HF or SHF point (:func:`flexwing.simulate.prepare`) cycle by cycle
+    """Integrate a prepared HF or SHF point (:func:`flexwing.simulation.prepare`) cycle by cycle
     after its ramp until its tip amplitude is steady (:class:`SteadyState`).
 
     Each cycle is sampled at ``max(samples_per_cycle, period / output_interval)`` points and

@@ -484,7 +484,7 @@ def run_point(config: dict, steady: dict | None = None) -> dict:
         from . import analysis
         from .integrators import SimulationError
         from .modal import modal_analysis
-        from .simulate import prepare, simulate
+        from .simulation import prepare, simulate
 
         cfg = validate(config, "sweep")
         servo = cfg.flapping.strategy == "CRF"  # theta(t) decided in the run: no program

@@ -112,7 +112,7 @@ class WarmPool:
             # it at once on its own core, and that much less CPU time
             warm(config)
         if self.method == "forkserver":
-            ctx.set_forkserver_preload(["flexwing.sweep", "flexwing.simulate"])
+            ctx.set_forkserver_preload(["flexwing.sweep", "flexwing.simulation"])
         self.workers = workers
         self.executor = ProcessPoolExecutor(max_workers=workers, initializer=_init_worker,
                                             initargs=(config,), mp_context=ctx)

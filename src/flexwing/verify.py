@@ -85,7 +85,7 @@ def settings(config: Config) -> tuple[str, float, float]:
 
 
 def _rerun(config: Config, name: str, rtol: float, atol: float, t_end: float) -> xr.Dataset:
-    from .simulate import simulate
+    from .simulation import simulate
 
     data = config.model_dump(exclude_none=True)
     sim = data["simulation"]

@@ -191,7 +191,7 @@ def run(model, out, t_end, integrator, formulation, elastic, sets, as_json, veri
     Warnings the run detects (e.g. energy not conserved after the flapping stops) go to
     stderr and into the result's attrs and --json (warnings). --verify adds verified,
     verify_tip_difference_m, verify_integrator, ... to --json; the exit status stays 0."""
-    from ..simulate import simulate_result
+    from ..simulation import simulate_result
 
     if out:  # xarray and the file formats only for a run that writes a file (a lean start)
         from ..io import output_format, save
