@@ -448,20 +448,27 @@ class System:
         return self.data.formulation == LAGRANGE
 
     @property
+    def integrated(self) -> slice:
+        """The integrated coordinates within the full vector: all of them (Lagrange) or the
+        free ones (eliminated)."""
+        n = self.wing.mesh.coordinates
+        return slice(0, n) if self.lagrange else self.wing.family.free(n)
+
+    @property
     def size(self) -> int:
         """Number of integrated coordinates."""
-        n = self.wing.mesh.coordinates
-        return n if self.lagrange else n - 4
+        part = self.integrated
+        return part.stop - part.start
 
     def reduce(self, e: np.ndarray, ed: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Integrated coordinates ``(q, v)`` of the full ``(e, e_dot)``."""
-        if self.lagrange:
-            return np.array(e, dtype=float), np.array(ed, dtype=float)
-        return np.array(e[4:], dtype=float), np.array(ed[4:], dtype=float)
+        part = self.integrated
+        return np.array(e[part], dtype=float), np.array(ed[part], dtype=float)
 
     def joint_state(self, t: float) -> tuple[np.ndarray, np.ndarray]:
         """Node A's prescribed ``(d, d_dot)`` at ``t``."""
-        d, dd, b = np.empty(4), np.empty(4), np.empty(4)
+        size = self.wing.family.node_size
+        d, dd, b = np.empty(size), np.empty(size), np.empty(size)
         jt = self.data.joint
         joint_target(float(t), jt.factors, jt.starts, jt.inner_length, d, dd, b)
         return d, dd
@@ -476,9 +483,10 @@ class System:
         th, _, _ = self.program(t0)
         e = self.wing.straight(float(th[0])) if shape is None else np.array(shape, dtype=float)
         d, dd = self.joint_state(t0)
-        e[:4] = d
+        root = self.wing.family.root
+        e[root] = d
         ed = np.zeros_like(e)
-        ed[:4] = dd
+        ed[root] = dd
         return self.reduce(e, ed)
 
     def full(self, t, q, v) -> tuple[np.ndarray, np.ndarray, float]:

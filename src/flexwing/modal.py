@@ -49,8 +49,10 @@ def stiffness_matrix(wing: WingModel) -> np.ndarray:
 
 def modal_analysis(wing: WingModel) -> Modes:
     """Solve Eq. 31 for the clamped-free outer wing."""
-    k = stiffness_matrix(wing)[4:, 4:]
-    m = band_to_dense(wing.mass_band)[4:, 4:]
+    fam = wing.family
+    free = fam.free(wing.mesh.coordinates)
+    k = stiffness_matrix(wing)[free, free]
+    m = band_to_dense(wing.mass_band)[free, free]
     asym = np.abs(k - k.T).max() / np.abs(k).max()
     if asym > 1e-9:
         raise ValueError(f"the linearised stiffness is not symmetric (relative {asym:.1e})")
@@ -60,13 +62,14 @@ def modal_analysis(wing: WingModel) -> Modes:
     w2 = np.clip(w2, 0.0, None)
     freqs = np.sqrt(w2) / (2 * math.pi)
     full = np.zeros((wing.mesh.coordinates, phi.shape[1]))
-    full[4:] = phi
+    full[free] = phi
     mm = band_to_dense(wing.mass_band)
     kinds = []
     for j in range(phi.shape[1]):
         ph = full[:, j]
-        ty = ph.copy()
-        ty[0::2] = 0.0  # keep y and y' (odd indices)
+        ty = np.zeros_like(ph)  # the transverse components: y and y'
+        for name in ("y", "y'"):
+            fam.component(ty, name)[:] = fam.component(ph, name)
         share = ty @ mm @ ty / (ph @ mm @ ph)
         kinds.append("bending" if share > 0.5 else "axial")
     return Modes(freqs, full, tuple(kinds))
@@ -133,9 +136,10 @@ def damped_modes(wing: WingModel, damping, modes: Modes | None = None) -> Damped
     from scipy.optimize import linear_sum_assignment
 
     modes = modal_analysis(wing) if modes is None else modes
-    phi = modes.shapes[4:]
-    m = band_to_dense(wing.mass_band)[4:, 4:]
-    c = damping_matrix(wing, damping)[4:, 4:]
+    free = wing.family.free(wing.mesh.coordinates)
+    phi = modes.shapes[free]
+    m = band_to_dense(wing.mass_band)[free, free]
+    c = damping_matrix(wing, damping)[free, free]
     scale = np.sqrt(np.einsum("ij,ik,kj->j", phi, m, phi))
     phi = phi / scale
     omega = 2 * math.pi * modes.frequencies_hz

@@ -221,20 +221,23 @@ def linear_response(wing, damping, frequencies_hz) -> LinearResponse:
     if damping.active and damping.model == "rayleigh" and damping.mass_coefficient:
         raise ValueError("linear_response: frame-relative (mass-proportional) damping adds a "
                          "torque of its own; not modelled here")
-    k = stiffness_matrix(wing)[4:, 4:]
+    fam = wing.family
+    free = fam.free(wing.mesh.coordinates)
+    k = stiffness_matrix(wing)[free, free]
     m_full = band_to_dense(wing.mass_band)
-    c = damping_matrix(wing, damping)[4:, 4:]
+    c = damping_matrix(wing, damping)[free, free]
     g = frame_velocity(wing, 0.0, 1.0)
     mg = m_full @ g
-    load = mg[4:]
+    load = mg[free]
+    tip_y = fam.tip("y", wing.mesh.coordinates) - free.start  # in the free coordinates
     inertia = float(g @ mg)
     radius = wing.inner_length + wing.outer_length
     freqs = np.atleast_1d(np.asarray(frequencies_hz, dtype=float))
     tip, torque, diss = [], [], []
     for f in freqs:
         w = 2 * math.pi * f
-        u = np.linalg.solve(k - w * w * m_full[4:, 4:] + 1j * w * c, w * w * load)
-        tip.append(radius + u[-3])  # the tip's y: coordinate n - 3 of the full vector
+        u = np.linalg.solve(k - w * w * m_full[free, free] + 1j * w * c, w * w * load)
+        tip.append(radius + u[tip_y])
         torque.append(-w * w * (inertia + load @ u))
         diss.append(0.5 * w * w * float(np.real(np.conj(u) @ (c @ u))))
     return LinearResponse(freqs, np.array(tip), np.array(torque), np.array(diss))
@@ -368,9 +371,10 @@ def controlled_resonance(config: Config | str | Path, servo: ResonantServo | Non
     samples.q[0], samples.v[0] = q, v
     samples.count[0] = 1
     integ.advance(system, state, samples, integ.limits(t_max, s.strain_limit, UNLIMITED), 0.0)
-    off = 0 if system.lagrange else 4
+    fam = wing.family
+    off = 0 if system.lagrange else fam.node_size  # the integrated coordinates' offset
     n = wing.mesh.coordinates
-    ix, iy = n - 4 - off, n - 3 - off
+    ix, iy = fam.tip("x", n) - off, fam.tip("y", n) - off
     h_prev = 0.0
     rows = []
     wall = 0.0

@@ -33,7 +33,9 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
+from .ancf.family import ANCF_CABLE_2D
 from .equations import physical_force_at
+from .family import ElementFamily
 from .flapping import Constant
 from .forces import Forces
 from .forces.aero import AeroModel
@@ -48,12 +50,15 @@ class StaticSolveError(RuntimeError):
     """Newton's iteration did not converge (or produced a non-finite state)."""
 
 
-def residual(forces: Forces, e: np.ndarray, want_tangent: bool = True):
-    """``(r, dr/de_f)`` on the free coordinates: ``r = f(e)_f`` (elastic force plus load)."""
+def residual(forces: Forces, e: np.ndarray, want_tangent: bool = True,
+             family: ElementFamily = ANCF_CABLE_2D):
+    """``(r, dr/de_f)`` on the free coordinates (all but node A's): ``r = f(e)_f`` (elastic
+    force plus load)."""
+    free = family.free(e.shape[0])
     if not want_tangent:
-        return physical_force_at(forces, e)[4:], None
+        return physical_force_at(forces, e)[free], None
     f, kq, _ = physical_force_at(forces, e, jacobians=True)
-    return f[4:], kq[4:, 4:]
+    return f[free], kq[free, free]
 
 
 @dataclass(frozen=True)
@@ -121,7 +126,9 @@ def static_solution(
     e = straight.copy() if initial is None else np.array(initial, dtype=float)
     if e.shape != (wing.mesh.coordinates,):
         raise ValueError(f"initial must have {wing.mesh.coordinates} coordinates")
-    e[:4] = straight[:4]
+    fam = wing.family
+    root, free = fam.root, fam.free(e.shape[0])
+    e[root] = straight[root]
     length = wing.outer_length
     scale = max(float(np.abs(full.load).max()), wing.ei / length**2)
     r_tol = tol * scale + 1000.0 * np.finfo(float).eps * wing.ea
@@ -129,7 +136,7 @@ def static_solution(
     for step in range(1, steps + 1):
         forces = loads(step / steps)
         for it in range(1, max_iterations + 1):
-            r, k = residual(forces, e)
+            r, k = residual(forces, e, family=fam)
             try:
                 de = np.linalg.solve(k, -r)
             except np.linalg.LinAlgError:
@@ -137,13 +144,13 @@ def static_solution(
                     f"static solve: singular tangent at load step {step}/{steps}, "
                     f"iteration {it}"
                 ) from None
-            e[4:] += de
+            e[free] += de
             total += 1
             if not np.all(np.isfinite(e)):
                 raise StaticSolveError(
                     f"static solve: non-finite state at load step {step}/{steps}, iteration {it}"
                 )
-            r, _ = residual(forces, e, want_tangent=False)
+            r, _ = residual(forces, e, want_tangent=False, family=fam)
             if np.abs(de).max() <= tol * length and np.abs(r).max() <= r_tol:
                 break
         else:
@@ -157,7 +164,7 @@ def static_solution(
     air_force = (0.0, 0.0)
     if air is not None:  # the strips' force at the equilibrium (its last residual), by node
         fa = forces.aero.fa
-        air_force = (float(fa[0::4].sum()), float(fa[1::4].sum()))
+        air_force = (float(fam.component(fa, "x").sum()), float(fam.component(fa, "y").sum()))
     return StaticSolution(e, total, x, y, slope, air_force)
 
 

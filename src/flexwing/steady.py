@@ -145,12 +145,14 @@ def run_steady(prepared, steady: SteadyState, samples_per_cycle: int = 64) -> St
     else:
         e0 = np.array(prepared.initial_shape, dtype=float)
         ed0 = np.zeros_like(e0)
-        e0[:4], ed0[:4] = system.joint_state(0.0)
+        root = system.wing.family.root
+        e0[root], ed0[root] = system.joint_state(0.0)
         q, v = system.reduce(e0, ed0)
     t_max = t0 + steady.max_cycles * period
     state = integ.start(q, v, system.acceleration(0.0, q, v), 0.0, t_max)
-    off = 0 if system.lagrange else 4
-    iy = system.wing.mesh.coordinates - 3 - off  # the tip's height in q
+    fam = system.wing.family
+    off = 0 if system.lagrange else fam.node_size  # the integrated coordinates' offset
+    iy = fam.tip("y", system.wing.mesh.coordinates) - off  # the tip's height in q
     max_steps = s.max_steps or UNLIMITED
     wall = 0.0
 

@@ -16,6 +16,7 @@ import numpy as np
 
 from .ancf import element as el
 from .ancf.banded import BAND, band_from_elements
+from .ancf.family import ANCF_CABLE_2D
 from .ancf.mesh import Mesh
 from .forces.elastic import Elastic
 
@@ -158,6 +159,9 @@ class WingModel:
                 raise ValueError(f"point_masses: {pm!r} is not a PointMass")
         ElasticModel.get(self.elastic)
         object.__setattr__(self, "mesh", Mesh(self.elements, self.outer_length))
+
+    #: the element family of the outer wing (:mod:`flexwing.family`)
+    family = ANCF_CABLE_2D
 
     # -- derived constants (at the root A for a tapered wing)
     @property

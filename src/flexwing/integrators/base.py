@@ -167,8 +167,8 @@ def integrate(
         n = system.wing.mesh.coordinates
         if e0.shape != (n,) or ed0.shape != (n,):
             raise ValueError(f"initial state must have {n} coordinates each")
-        d, dd = system.joint_state(0.0)
-        e0[:4], ed0[:4] = d, dd
+        root = system.wing.family.root
+        e0[root], ed0[root] = system.joint_state(0.0)
         q, v = system.reduce(e0, ed0)
     acc = system.acceleration(0.0, q, v)
     state = integrator.start(q, v, acc, 0.0, t_end)

@@ -21,6 +21,7 @@ import xarray as xr  # noqa: E402
 from matplotlib.lines import Line2D  # noqa: E402
 
 from .. import analysis as an  # noqa: E402
+from ..ancf.family import ANCF_CABLE_2D  # noqa: E402
 from . import plot_kind  # noqa: E402
 
 POINT_NAMES = ("A", "Q1", "Q2", "Q3", "Q4", "T")
@@ -69,7 +70,7 @@ def model_label(ds: xr.Dataset) -> str:
 
 
 def element_count(ds: xr.Dataset) -> int:
-    return ds.sizes["coordinate"] // 4 - 1
+    return ANCF_CABLE_2D.nodes(ds.sizes["coordinate"]) - 1
 
 
 def flapping_settings(ds: xr.Dataset) -> dict:
@@ -108,7 +109,7 @@ def wing_shape(ds: xr.Dataset, index: int, samples_per_element: int = 12) -> tup
     s = np.array([shape_functions(float(v), length) for v in xi])  # (k, 4)
     xs, ys = [], []
     for j in range(ne):
-        q = e[4 * j: 4 * j + 8]  # x, y, x', y' of nodes j and j+1
+        q = e[ANCF_CABLE_2D.element(j)]  # x, y, x', y' of nodes j and j+1
         cx = q[[0, 2, 4, 6]]
         cy = q[[1, 3, 5, 7]]
         first = 0 if j == 0 else 1
