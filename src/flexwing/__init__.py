@@ -23,7 +23,7 @@ _numba_cache.restore(_numba_cache_previous)
 del _numba_cache_previous
 
 #: Names imported on first use (module ``__getattr__``): the result files need xarray and
-#: h5netcdf, which a run that writes no file does not (issue 11, item 6: a lean start).
+#: h5netcdf, which a run that writes no file does not (a lean start).
 _LAZY = {"ResultFileError": "io", "load": "io", "save": "io"}
 
 __all__ = [

@@ -4,7 +4,7 @@ Everything here is a small pure function of a result Dataset (see :mod:`flexwing
 
 Conventions
 -----------
-* Normalisation, Eqs. 36-37 with PAPER_NOTES errata 2 and 8:
+* Normalisation, Eqs. 36-37 with the errata of docs/findings.md (omega_F = 2 pi f_F, t~ = f_F t):
   ``y~ = y / ((L_i + L_o) sin a_F)``, ``ydot~ = ydot / ((L_i + L_o) omega_F a_F cos a_F)`` and
   ``t~ = f_F t`` (one unit of normalised time is one flapping cycle).
 * "After the ramp" means the samples with ``time >= ds.attrs["ramp_end"]`` (the end of the

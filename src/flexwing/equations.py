@@ -203,7 +203,7 @@ def acceleration(t, q, v, sd, a):
     """``q_ddot = Mt^-1 F(t, q, v)`` into ``a``; returns the largest axial strain.
 
     The hot path of every integrator, written out in one body: each compiled call that
-    passes the system record costs about half a microsecond (a reference count per array).
+    passes the system record takes a reference count per array of it.
     """
     w = sd.work
     e, ed, f, d, dd, b = w.e, w.ed, w.f, w.d, w.dd, w.b

@@ -56,7 +56,7 @@ def modal_analysis(wing: WingModel) -> Modes:
     asym = np.abs(k - k.T).max() / np.abs(k).max()
     if asym > 1e-9:
         raise ValueError(f"the linearised stiffness is not symmetric (relative {asym:.1e})")
-    import scipy.linalg  # here, not at import: ~0.3 s of start-up (issue 11, item 6)
+    import scipy.linalg  # here, not at import: a lean start
 
     w2, phi = scipy.linalg.eigh(0.5 * (k + k.T), m)
     w2 = np.clip(w2, 0.0, None)
@@ -76,7 +76,7 @@ def modal_analysis(wing: WingModel) -> Modes:
 
 
 def first_bending_frequency(wing: WingModel) -> float:
-    """f_1 (Hz) of the wing's own mesh (PAPER_NOTES finding 4)."""
+    """f_1 (Hz) of the wing's own mesh (the mesh changes f_1: docs/findings.md)."""
     return float(modal_analysis(wing).bending(1)[0])
 
 

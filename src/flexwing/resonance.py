@@ -1,5 +1,5 @@
 """Controlled resonant flapping (CRF): a servo that sets the flapping amplitude and frequency
-cycle by cycle from the measured tip response (issue 9, item 5; the paper's Sec. 5).
+cycle by cycle from the measured tip response (the paper's Sec. 5).
 
 The strategy the paper proposes: flap at resonance until the wing reaches the desired
 amplitude, then lower the input amplitude to replace just what each cycle dissipates. It

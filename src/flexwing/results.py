@@ -30,7 +30,7 @@ from .wing import POINTS
 if TYPE_CHECKING:
     import xarray as xr
 
-#: Names re-exported from :mod:`flexwing.io` (they used to live here), imported on first use.
+#: Names re-exported from :mod:`flexwing.io` (an older import path), imported on first use.
 _FROM_IO = ("ENGINE", "load", "save")
 
 
@@ -69,7 +69,7 @@ def _variable(spec) -> Variable:
 
 class Result:
     """A run's result as numpy arrays: the variables, coordinates and attrs of the Dataset
-    that :meth:`to_dataset` builds, without importing xarray (issue 11, item 6).
+    that :meth:`to_dataset` builds, without importing xarray (a lean start).
 
     It reads as the Dataset does for plain lookups: ``r.attrs``, ``"y" in r``,
     ``r["y"].values``, ``r.time.values``, ``r.time[-1]`` (positional indexing only; no
@@ -130,7 +130,7 @@ def _derived(t, es, eds, sd, theta, thd, thdd, ua, ub, vload, ke, lam, resid, ac
     (into the rows of ``accs``, if it has as many) at every sample.
 
     One acceleration per sample; the rest is written out here on arrays (compiled calls that
-    take the system record cost ~0.5 us each).
+    take the system record take a reference count per array of it).
     """
     n = es.shape[1]
     lagrange = sd.formulation == LAGRANGE

@@ -109,9 +109,9 @@ def band_cholesky(b):
     coordinates ``4K .. 4K+3`` and ``4L .. 4L+3`` zero for ``|K - L| > 1``; the size a multiple
     of 4): ``L`` (of the same blocks) overwrites the lower half, the upper half is not read.
     Node block by node block, ``D_K = A_KK - L_K,K-1 L_K,K-1^T = L_KK L_KK^T`` and
-    ``L_K+1,K = A_K+1,K L_KK^-T``, in loops of fixed length that the compiler unrolls:
-    2.5x faster than the scalar banded algorithm on Model 1's outer wing. Returns False if
-    ``A`` is not positive definite."""
+    ``L_K+1,K = A_K+1,K L_KK^-T``, in loops of fixed length that the compiler unrolls
+    (faster than the scalar banded algorithm at this band: benchmarks/term_cost.py). Returns
+    False if ``A`` is not positive definite."""
     n = b.shape[0]
     for o in range(0, n, 4):
         if o > 0:

@@ -77,7 +77,7 @@ STRIP = np.dtype([
 #: at the last tangent), ``m`` (banded ``M_ff + M_a`` being factorised), ``mt_eff``
 #: (``Mt + M_a`` at the last tangent: the implicit integrators' iteration mass). Few arrays
 #: on purpose: every array of a record costs a reference count at each compiled call that
-#: passes it (about 35 ns).
+#: passes it.
 Aero = namedtuple("Aero", [
     "model", "section", "strips", "factors", "starts", "shift", "acc", "fa", "ma", "m",
     "mt_eff",

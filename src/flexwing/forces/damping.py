@@ -59,9 +59,8 @@ viscoelastic ``ratio`` therefore sets ``tau_b`` only.
 Kernels take arrays and floats only (a compiled call with a large record costs a reference
 count per array). ``model = "none"`` adds no work: its record is of another type
 (:data:`NoDamping`, no arrays), for which :func:`damping_force`, called by
-:func:`flexwing.forces.physical_force`, compiles to nothing. (A flag tested once per call was
-not enough: the mere presence of the damping calls in the inlined force cost Model 1's
-acceleration 0.37 us of its 2.64, and the record's four arrays another 0.13 us.)
+:func:`flexwing.forces.physical_force`, compiles to nothing (a flag tested at run time would
+leave the damping's code and arrays in every undamped kernel, which costs time).
 """
 
 from __future__ import annotations
