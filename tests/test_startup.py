@@ -121,3 +121,26 @@ def test_public_api_names_resolve_lazily():
     assert fw.simulation is flexwing.simulation  # the submodule shadows nothing
     with pytest.raises(AttributeError, match="no attribute 'nonsense'"):
         fw.nonsense
+
+
+@pytest.mark.parametrize("sets", [
+    ["aero.model=strip", "aero.forward_speed=8", "simulation.t_end=1.2"],
+    ["damping.model=rayleigh", "damping.ratio=0.02", "flapping.strategy=CRF",
+     "flapping.frequency_ratio=1.0", "flapping.target_tip_amplitude=0.2", "flapping.cycles=3"],
+], ids=["air", "crf"])
+def test_one_result_type_whatever_the_physics(sets):
+    """With air or a servo too, simulate_result gives a Result, whose Dataset is simulate's."""
+    cfg = fw.load_config("model-1", ["mesh.elements=3"] + sets)
+    result = simulate_result(cfg)
+    assert isinstance(result, Result)
+    built, ds = result.to_dataset(), fw.simulate(cfg)
+    assert set(built.data_vars) == set(ds.data_vars) and set(built.coords) == set(ds.coords)
+    assert ("lift" in ds) == ("aero.model=strip" in sets) and ("cycle" in ds.dims) == (
+        "flapping.strategy=CRF" in sets)
+    for name in ds.variables:
+        assert built[name].dims == ds[name].dims
+        a, b = built[name].values, ds[name].values
+        if a.dtype.kind in "fiu":
+            np.testing.assert_allclose(a, b, rtol=1e-12, atol=0, err_msg=name)
+        else:
+            assert np.array_equal(a, b), name

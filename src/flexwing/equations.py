@@ -296,22 +296,28 @@ def residual(t, q, v, acc, sd, r):
     worst = acceleration(t, q, v, sd, a)
     for i in range(a.shape[0]):
         a[i] = acc[i] - a[i]
-    band_matvec(iteration_mass(sd, sd.forces.aero), a, r)
+    band_matvec(iteration_mass(sd), a, r)
     return worst
 
 
-def iteration_mass(sd, ar):
+def _field_type(record_type, name: str):
+    """The numba type of field ``name`` of a namedtuple's numba type (in an overload)."""
+    return record_type.types[record_type.fields.index(name)]
+
+
+def iteration_mass(sd):
     """The mass of the implicit integrators' iteration matrices: ``Mt``, or with aerodynamics
     ``Mt + M_a`` at the last tangent (:func:`jacobians`), the same array throughout a run
-    (compiled code only: resolved on the type of ``ar``)."""
+    (compiled code only: resolved on the type of the system's air record, which the
+    integrators need not know of)."""
     raise NotImplementedError("iteration_mass is called from compiled kernels only")
 
 
 @overload(iteration_mass, inline="always")
-def _iteration_mass(sd, ar):
-    if _is_record(ar, NoAero):
-        return lambda sd, ar: sd.mt
-    return lambda sd, ar: ar.mt_eff[: sd.mt.shape[0]]
+def _iteration_mass(sd):
+    if _is_record(_field_type(_field_type(sd, "forces"), "aero"), NoAero):
+        return lambda sd: sd.mt
+    return lambda sd: sd.forces.aero.mt_eff[: sd.mt.shape[0]]
 
 
 def refresh_iteration_mass(sd, ar):

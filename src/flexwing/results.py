@@ -107,6 +107,30 @@ class Result:
         except KeyError as exc:
             raise AttributeError(str(exc)) from None
 
+    def assign(self, **variables) -> Result:
+        """A new result with these variables added (``name=(dims, data, attrs)``, as
+        ``Dataset.assign``)."""
+        out = Result({}, attrs=self.attrs)
+        out.variables = {**self.variables, **{k: _variable(v) for k, v in variables.items()}}
+        out.coords = dict(self.coords)
+        return out
+
+    def assign_coords(self, **coords) -> Result:
+        """A new result with these coordinates added (as ``Dataset.assign_coords``)."""
+        out = Result({}, attrs=self.attrs)
+        out.variables = dict(self.variables)
+        out.coords = {**self.coords, **{k: _variable(v) for k, v in coords.items()}}
+        return out
+
+    @classmethod
+    def from_dataset(cls, ds: xr.Dataset) -> Result:
+        """The arrays of a Dataset (the inverse of :meth:`to_dataset`)."""
+        def spec(v):
+            return v.dims, v.values, dict(v.attrs)
+
+        return cls({k: spec(v) for k, v in ds.data_vars.items()},
+                   coords={k: spec(v) for k, v in ds.coords.items()}, attrs=dict(ds.attrs))
+
     def to_dataset(self) -> xr.Dataset:
         """The labelled Dataset (imports xarray)."""
         import xarray as xr
@@ -189,9 +213,9 @@ def build_dataset(system: System, traj, *, attrs: dict | None = None) -> xr.Data
     return as_dataset(build_result(system, traj, attrs=attrs))
 
 
-def build_result(system: System, traj, *, attrs: dict | None = None) -> Result | xr.Dataset:
+def build_result(system: System, traj, *, attrs: dict | None = None) -> Result:
     """Post-process a :class:`~flexwing.integrators.Trajectory` into the result's arrays, a
-    :class:`Result` (a Dataset with aerodynamic loads, whose outputs are built on one).
+    :class:`Result` (with the aerodynamic outputs where the model has air).
 
     With a massive inner wing (``inner_mass``, ``inner_inertia``) the actuator torque adds
     ``I_O theta_ddot`` and the moment that holds the inner wing against gravity, and the
@@ -282,5 +306,5 @@ def build_result(system: System, traj, *, attrs: dict | None = None) -> Result |
         attrs=dict(attrs or {}),
     )
     if aero:
-        ds = with_aero(ds.to_dataset(), system, strips, air)
+        ds = with_aero(ds, system, strips, air)
     return ds

@@ -86,11 +86,11 @@ def simulate_result(
     overrides: list[str] | dict | None = None,
     progress: Callable[[float, float], None] | None = None,
     prepared: Prepared | None = None,
-) -> Result | xr.Dataset:
+) -> Result:
     """:func:`simulate` without building the Dataset: the same variables and attrs as numpy
     arrays, a :class:`~flexwing.results.Result` (``as_dataset`` gives the Dataset), for
     callers that need the numbers and not xarray's import (``flexwing run`` without
-    ``--out``). Runs whose outputs are built on a Dataset return it."""
+    ``--out``)."""
     from .checks import run_warnings
 
     if not isinstance(config, Config) or overrides:
@@ -99,9 +99,9 @@ def simulate_result(
     if config.flapping.strategy == "CRF":  # the servo decides theta(t) cycle by cycle
         from .resonance import controlled_resonance
 
-        ds = controlled_resonance(config, progress=progress)
+        ds = controlled_resonance(config, progress=progress)  # built on a Dataset
         ds.attrs["warnings"] = "\n".join(run_warnings(ds, config))
-        return ds
+        return Result.from_dataset(ds)
     t_start = time.perf_counter()
     if prepared is None or prepared.config != config:
         prepared = prepare(config)

@@ -124,7 +124,8 @@ def summary(means: CycleMeans) -> dict:
 
 
 def with_aero(ds, system, table: dict, air: AeroSamples):
-    """``ds`` with the aerodynamic variables, the ``aero_cycle`` means and the summary in its
+    """``ds`` (a :class:`~flexwing.results.Result` or a Dataset) with the aerodynamic
+    variables, the ``aero_cycle`` means and the summary in its
     attributes (``aero_mean_lift``, ...); ``table``: :func:`strip_table`."""
     t = ds.time.values
     dt = np.diff(t)

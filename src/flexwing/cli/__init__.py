@@ -200,7 +200,7 @@ def run(model, out, t_end, integrator, formulation, elastic, sets, as_json, veri
     config = load_config(model, _overrides(t_end, integrator, formulation, elastic, sets))
     bar = Progress(config.name)
     try:
-        ds = simulate_result(config, progress=bar)  # numpy arrays, or a Dataset
+        ds = simulate_result(config, progress=bar)  # numpy arrays (a Result)
     finally:
         bar.close()
     if out or verify:

@@ -98,7 +98,7 @@ def radau_run(c_tab, t_mat, t_inv, mu_r, mu_c, e_err, sd, state, samples, limits
     clock = state.clock
     rtol, atol, h_max = limits.rtol, limits.atol, limits.h_max
     n = q.shape[0]
-    mt = iteration_mass(sd, sd.forces.aero)  # Mt (+ the added mass of the air)
+    mt = iteration_mass(sd)  # Mt (+ the added mass of the air, if any)
     kq = np.empty((n, WIDTH))
     cq = np.empty((n, WIDTH))
     lu_r = np.empty((n, WIDTH))

@@ -54,7 +54,7 @@ def sdirk_run(tab_a, tab_b, tab_c, tab_e, gamma, sd, state, samples, limits, ctr
     """
     q, v, acc, stats, clock = state.q, state.v, state.acc, state.stats, state.clock
     rtol, atol = limits.rtol, limits.atol
-    mt = iteration_mass(sd, sd.forces.aero)  # Mt (+ the added mass of the air)
+    mt = iteration_mass(sd)  # Mt (+ the added mass of the air, if any)
     n = q.shape[0]
     s = tab_b.shape[0]
     sq_ = np.empty((s, n))  # stage velocities V_i
