@@ -91,6 +91,7 @@ nav:
       - flexwing sweep: cli/sweep.md
       - flexwing identify: cli/identify.md
   - Configuration: configuration.md
+  - Architecture: architecture.md
   - Examples:
       - Python API: examples/python-api.md
       - Configuration files: examples/configuration-files.md

@@ -1,7 +1,8 @@
 """Shared test helpers: an independent implementation of the element's reference formulas.
 
-Nothing here calls flexwing: the shape functions of Eq. 4 and the Gauss rule are written out
-again so that the tests compare the program against a second, independent evaluation.
+The references call nothing of flexwing: the shape functions of Eq. 4 and the Gauss rule are
+written out again so that the tests compare the program against a second, independent
+evaluation. (One session fixture silences the command line's compile notice.)
 """
 
 from __future__ import annotations
@@ -63,3 +64,13 @@ class Reference:
 @pytest.fixture(scope="session")
 def ref() -> type[Reference]:
     return Reference
+
+
+@pytest.fixture(autouse=True, scope="session")
+def _no_compile_notice():
+    """The command line's compile notice (once per process, on stderr) stays out of the
+    outputs that the tests read; tests/test_compile_notice.py checks it on its own."""
+    from flexwing import compile_notice
+
+    compile_notice.install().said = True
+    yield

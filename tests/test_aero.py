@@ -357,7 +357,7 @@ def test_modes_in_air_report_the_aerodynamic_damping():
             args += ["--set", s]
         out = CliRunner().invoke(main, args)
         assert out.exit_code == 0, out.output
-        return json.loads(out.output)
+        return json.loads(out.stdout)
 
     slow, fast = modes("aero.forward_speed=3"), modes("aero.forward_speed=6")
     z3, z6 = slow["aeroelastic_damping_ratios"][0], fast["aeroelastic_damping_ratios"][0]
@@ -367,7 +367,7 @@ def test_modes_in_air_report_the_aerodynamic_damping():
     both = modes("aero.forward_speed=3", "damping.model=rayleigh", "damping.ratio=0.02")
     assert both["aeroelastic_damping_ratios"][0] == pytest.approx(z3 + 0.02, rel=0.03)
     plain = CliRunner().invoke(main, ["modes", "model-1", "--json"])
-    assert "aeroelastic_damping_ratios" not in json.loads(plain.output)
+    assert "aeroelastic_damping_ratios" not in json.loads(plain.stdout)
 
 
 def test_a_stall_transition_blends_the_regimes_and_keeps_the_means():

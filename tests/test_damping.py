@@ -393,17 +393,17 @@ def test_cli_modes_and_run_json():
     r = CliRunner().invoke(main, ["modes", "model-1", "--json", "--set", "damping.model=rayleigh",
                                   "--set", "damping.ratios=[0.02, 0.03]"])
     assert r.exit_code == 0, r.output
-    out = json.loads(r.output)
+    out = json.loads(r.stdout)
     assert out["damping_ratios"][:2] == pytest.approx([0.02, 0.03], rel=1e-6)
     f, fd = np.array(out["frequencies_hz"]), np.array(out["damped_frequencies_hz"])
     assert np.allclose(fd, f * np.sqrt(1 - np.array(out["damping_ratios"]) ** 2), rtol=1e-9)
     r = CliRunner().invoke(main, ["modes", "model-1", "--json"])
-    out = json.loads(r.output)
+    out = json.loads(r.stdout)
     assert out["damped_frequencies_hz"] == out["frequencies_hz"] and not any(out["damping_ratios"])
     r = CliRunner().invoke(main, ["run", "model-1", "--json", "--t-end", "0.5", "--set",
                                   "damping.model=viscoelastic", "--set", "damping.ratio=0.02"])
     assert r.exit_code == 0, r.output
-    out = json.loads(r.output.strip().splitlines()[-1])
+    out = json.loads(r.stdout.strip().splitlines()[-1])
     assert out["energy_dissipated"] > 0
     r = CliRunner().invoke(main, ["modes", "model-1", "--set", "damping.model=rayleigh", "--set",
                                   "damping.ratios=[0.02, 0.001]"])

@@ -121,7 +121,7 @@ def test_statics_cli_reproduces_the_extensible_elastica(tmp_path):
     res = CliRunner().invoke(main, ["statics", str(toml), "--tip-force", f"0,{-p}",
                                     "--steps", "20", "--json"])
     assert res.exit_code == 0, res.output
-    out = json.loads(res.output)
+    out = json.loads(res.stdout)
     assert {"tip_x", "tip_y", "tip_slope_rad", "iterations"} <= set(out)
     ref = rs.extensible_elastica(length, ea, ei, tip_force=(0.0, -p))
     assert math.hypot(out["tip_x"] - ref.tip_x, out["tip_y"] - ref.tip_y) < 1e-7

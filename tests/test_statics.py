@@ -169,9 +169,9 @@ def test_statics_command_with_air_reports_its_force():
     args = ["statics", "model-1", "--json", "--set", "aero.model=strip", "--set",
             "aero.forward_speed=10", "--set", "aero.twist_root_deg=5", "--set",
             "aero.twist_tip_deg=5"]
-    out = json.loads(CliRunner().invoke(main, args).output)
+    out = json.loads(CliRunner().invoke(main, args).stdout)
     assert out["air_force"][1] > 0 and out["tip_displacement_y"] > 0
-    bare = json.loads(CliRunner().invoke(main, ["statics", "model-1", "--json"]).output)
+    bare = json.loads(CliRunner().invoke(main, ["statics", "model-1", "--json"]).stdout)
     assert "air_force" not in bare
 
 
