@@ -2,12 +2,14 @@
 """Speed of two source trees of flexwing on the presets, measured in one run.
 
     python benchmarks/before_after.py --before /path/to/old/src [--after src] [--repeats 5]
+                                      [--models model-0 model-1 model-1+air ...]
 
 For each preset (default settings, one core) a fresh interpreter per tree and repeat, the two
 trees alternating, runs the model once to warm up and then ``--repeats`` times, and reports
 the medians of the integration time (``attrs["wall_seconds"]``), of the post-processing
 (``build_result``, or ``build_dataset`` in older trees) and of the whole ``fw.simulate`` call (wall and CPU time), with the
-after/before ratios. The machine is shared and noisy: read the ratios, which come from the
+after/before ratios (``NAME+air``: the preset with ``[aero] model = "strip"`` at 8 m/s). The
+machine is shared and noisy: read the ratios, which come from the
 same run, and prefer the CPU column when other jobs run.
 """
 
@@ -33,7 +35,10 @@ orig = getattr(sim, name)
 def timed(*a, **k):
     t0 = time.perf_counter(); ds = orig(*a, **k); post.append(time.perf_counter() - t0); return ds
 setattr(sim, name, timed)
+model, _, extra = model.partition("+")  # NAME+air: with the strip aerodynamics at 8 m/s
 over = ["simulation.t_end=1.4"] if model == "model-R" else []
+if extra == "air":
+    over += ["aero.model=strip", "aero.forward_speed=8"]
 fw.simulate(model, overrides=over)
 out = {"wall": [], "post": [], "total": [], "cpu": [], "steps": 0}
 post.clear()
