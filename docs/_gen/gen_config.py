@@ -211,7 +211,7 @@ def reference() -> str:
             model = type(value)
             docstring = (model.__doc__ or "").strip()
             text = f"## `[{name}]`\n\n"
-            if docstring and model.__module__ == "flexwing.config" and "pydantic" not in docstring:
+            if docstring and model.__module__.startswith("flexwing.config") and "pydantic" not in docstring:
                 text += doc(docstring.split("\n\n")[0]) + "\n\n"
             text += table(HEAD, rows(model, notes.get(name), section_default=value))
             if name == "damping":

@@ -1,0 +1,72 @@
+"""The ``[simulation]`` section: the integrator, formulation, elastic model and run limits."""
+
+from __future__ import annotations
+
+from typing import Literal
+
+from pydantic import Field, field_validator, model_validator
+
+from ..equations import Formulation
+from ..integrators import DEFAULT as DEFAULT_INTEGRATOR
+from ..integrators import Integrator
+from ..wing import ElasticModel
+from .fields import Count, NonNegFloat, PositiveFloat, _Section
+
+#: Most output samples a run may ask for (each holds the nodal coordinates and velocities).
+MAX_SAMPLES = 10_000_000
+
+
+class SimulationSection(_Section):
+    t_end: PositiveFloat | None = Field(
+        None, description="end time [s]; default: ramp + 5 cycles (RF: stop + 2 s)"
+    )
+    integrator: str = Field(DEFAULT_INTEGRATOR, description="one of the registered integrators")
+    dt: PositiveFloat | None = Field(None, description="fixed step [s] (rk6, rk4, sdirk4)")
+    rtol: PositiveFloat | None = Field(None, description="relative tolerance (adaptive)")
+    atol: PositiveFloat | None = Field(None, description="absolute tolerance (adaptive)")
+    formulation: str = Field("lagrange", description="one of the registered formulations")
+    elastic: str = Field("paper", description="one of the registered elastic models")
+    initial_state: Literal["straight", "static"] = Field(
+        "straight",
+        description="straight: the undeformed wing at rest (the paper); static: the static "
+        "equilibrium under the constant loads (and the steady air of [aero]) at theta(0)",
+    )
+    max_steps: Count | None = Field(
+        None, ge=1, le=2**62, description="most step attempts of the integrator (default: no "
+        "limit)"
+    )
+    output_interval: PositiveFloat = Field(1e-3, description="output sampling interval [s]")
+    baumgarte_alpha: NonNegFloat = Field(100.0, description="alpha_bg of Eq. 26 [1/s]")
+    baumgarte_beta: NonNegFloat = Field(100.0, description="beta_bg of Eq. 26 [1/s]")
+    strain_limit: PositiveFloat = Field(
+        0.05, description="axial strain beyond which the run is declared diverged"
+    )
+
+    @model_validator(mode="after")
+    def _samples(self):
+        if self.t_end is not None and self.t_end / self.output_interval > MAX_SAMPLES:
+            raise ValueError(
+                f"simulation.output_interval = {self.output_interval}: t_end / output_interval "
+                f"= {self.t_end / self.output_interval:.3g} samples, more than {MAX_SAMPLES:.0e}; "
+                "choose a larger interval"
+            )
+        return self
+
+    @field_validator("integrator")
+    @classmethod
+    def _integrator(cls, v):
+        Integrator.get(v)
+        return v
+
+    @field_validator("elastic")
+    @classmethod
+    def _elastic(cls, v):
+        ElasticModel.get(v)
+        return v
+
+    @field_validator("formulation")
+    @classmethod
+    def _formulation(cls, v):
+        Formulation.get(v)
+        return v
+
