@@ -18,7 +18,9 @@ import numpy as np
 
 from .. import __version__
 from ..config import ConfigError, load_config, preset_names
+from ..equations import Formulation
 from ..integrators import SimulationError
+from ..wing import ElasticModel
 
 
 def _fail(message: str, code: int) -> None:
@@ -178,8 +180,8 @@ def run_summary(ds) -> dict:
               "directory) or .csv (a flat table, export only)")
 @click.option("--t-end", type=float, help="end time [s]")
 @click.option("--integrator", help="integrator name (flexwing presets lists them)")
-@click.option("--formulation", type=click.Choice(["lagrange", "eliminated"]))
-@click.option("--elastic", type=click.Choice(["paper", "exact"]))
+@click.option("--formulation", type=click.Choice(list(Formulation.registry)))
+@click.option("--elastic", type=click.Choice(list(ElasticModel.registry)))
 @click.option("--set", "sets", multiple=True, metavar="KEY=VALUE", help="override a config key")
 @click.option("--json", "as_json", is_flag=True, help="print one JSON object on stdout")
 @click.option("--verify", is_flag=True, help="rerun with an independent integrator at a tighter "

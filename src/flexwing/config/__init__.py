@@ -22,6 +22,7 @@ from ..forces.damping import DampingModel
 from ..forces.loads import Gravity
 from ..integrators import DEFAULT as DEFAULT_INTEGRATOR
 from ..integrators import Integrator
+from ..validation import MAX_SAMPLES
 from ..wing import ElasticModel, PointMass, WingModel
 from .aero import AeroSection
 from .damping import DAMPING_WAYS, DampingSection
@@ -33,7 +34,7 @@ from .load import load_config, validate
 from .model import Config
 from .overrides import apply_overrides, parse_override
 from .presets import preset_names
-from .simulation import MAX_SAMPLES, SimulationSection
+from .simulation import SimulationSection
 from .toml import dumps_toml
 from .wing import (GravitySection, MaterialSection, MeshSection, PointMassSection,
                    SectionSection, WingSection)

@@ -6,8 +6,8 @@ from typing import Literal
 
 from pydantic import Field, model_serializer, model_validator
 
-from ..forces.aero import AeroModel
-from .fields import Count, FiniteFloat, NonNegFloat, PositiveFloat, _Section
+from ..forces.aero import LIFT_DEFICIENCIES, AeroModel
+from .fields import Count, FiniteFloat, NonNegFloat, PositiveFloat, _Section, one_of
 
 #: The strip model's defaults, the one place they are set (:class:`~flexwing.forces.aero.AeroModel`).
 _AERO = AeroModel()
@@ -17,6 +17,7 @@ class AeroSection(_Section):
     """Aerodynamic loads, strip theory after DeLaurier 1993 (:mod:`flexwing.forces.aero`);
     default none, the paper."""
 
+    # forces.aero has no registry of the models: AeroModel checks the same two names
     model: Literal["none", "strip"] = Field(
         _AERO.model, description="none (the paper) or strip (DeLaurier's modified strip theory)"
     )
@@ -59,7 +60,7 @@ class AeroSection(_Section):
         "stall angle; else the width [deg] of a smooth (C1) blend centred on it, which the "
         "implicit integrators step through faster (at most stall_angle_deg)"
     )
-    lift_deficiency: Literal["jones", "theodorsen", "none"] = Field(
+    lift_deficiency: one_of(LIFT_DEFICIENCIES) = Field(
         _AERO.lift_deficiency, description="jones (DeLaurier's aspect-ratio-corrected C(k)), theodorsen "
         "(exact 2D C(k), no aspect-ratio correction) or none (quasi-steady)"
     )

@@ -3,12 +3,11 @@
 from __future__ import annotations
 
 import math
-from typing import Literal
 
 from pydantic import Field, model_validator
 
-from ..forces.damping import DampingModel
-from .fields import NonNegFloat, PositiveFloat, Ratio, _Section
+from ..forces.damping import MODELS, DampingModel
+from .fields import NonNegFloat, PositiveFloat, Ratio, _Section, default_of, one_of
 
 #: The ways of setting each damping model (the keys of each way).
 DAMPING_WAYS = {
@@ -27,8 +26,8 @@ DAMPING_WAYS = {
 class DampingSection(_Section):
     """Structural damping (:mod:`flexwing.forces.damping`); default none, the paper."""
 
-    model: Literal["none", "rayleigh", "viscoelastic"] = Field(
-        "none", description="none (the paper), rayleigh or viscoelastic (Kelvin-Voigt)"
+    model: one_of(MODELS) = Field(
+        default_of(DampingModel, "model"), description="none (the paper), rayleigh or viscoelastic (Kelvin-Voigt)"
     )
     mass_coefficient: NonNegFloat | None = Field(
         None, description="Rayleigh alpha [1/s], on the motion relative to the rigid wing"

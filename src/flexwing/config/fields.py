@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
-from typing import Annotated
+import dataclasses
+import inspect
+from typing import Annotated, Literal
 
 from pydantic import BaseModel, BeforeValidator, ConfigDict, Field
 
@@ -25,6 +27,19 @@ Ratio = Annotated[float, _Number, Field(ge=0, lt=1, allow_inf_nan=False)]
 def bounded(**bounds) -> type:
     """A finite float, not a bool, within ``bounds`` (``gt``, ``ge``, ``lt``, ``le``)."""
     return Annotated[float, _Number, Field(allow_inf_nan=False, **bounds)]
+
+
+def one_of(names) -> type:
+    """``Literal[...]`` of the names of a registry (in its order)."""
+    return Literal[tuple(names)]
+
+
+def default_of(owner, name: str):
+    """The default of ``name`` where the domain sets it: a field of the dataclass ``owner``
+    or a parameter of the function ``owner``."""
+    if dataclasses.is_dataclass(owner):
+        return {f.name: f for f in dataclasses.fields(owner)}[name].default
+    return inspect.signature(owner).parameters[name].default
 
 
 class _Section(BaseModel):

@@ -6,14 +6,14 @@ from typing import Literal
 
 from pydantic import Field, field_validator, model_validator
 
-from ..equations import Formulation
+from ..constraints import DEFAULT_ALPHA, DEFAULT_BETA
+from ..equations import Formulation, System
 from ..integrators import DEFAULT as DEFAULT_INTEGRATOR
-from ..integrators import Integrator
-from ..wing import ElasticModel
-from .fields import Count, NonNegFloat, PositiveFloat, _Section
-
-#: Most output samples a run may ask for (each holds the nodal coordinates and velocities).
-MAX_SAMPLES = 10_000_000
+from ..integrators import Integrator, integrate
+from ..integrators.base import UNLIMITED
+from ..validation import MAX_SAMPLES
+from ..wing import ElasticModel, WingModel
+from .fields import Count, NonNegFloat, PositiveFloat, _Section, default_of
 
 
 class SimulationSection(_Section):
@@ -24,22 +24,25 @@ class SimulationSection(_Section):
     dt: PositiveFloat | None = Field(None, description="fixed step [s] (rk6, rk4, sdirk4)")
     rtol: PositiveFloat | None = Field(None, description="relative tolerance (adaptive)")
     atol: PositiveFloat | None = Field(None, description="absolute tolerance (adaptive)")
-    formulation: str = Field("lagrange", description="one of the registered formulations")
-    elastic: str = Field("paper", description="one of the registered elastic models")
+    formulation: str = Field(default_of(System, "formulation"),
+                             description="one of the registered formulations")
+    elastic: str = Field(default_of(WingModel, "elastic"),
+                         description="one of the registered elastic models")
     initial_state: Literal["straight", "static"] = Field(
         "straight",
         description="straight: the undeformed wing at rest (the paper); static: the static "
         "equilibrium under the constant loads (and the steady air of [aero]) at theta(0)",
     )
     max_steps: Count | None = Field(
-        None, ge=1, le=2**62, description="most step attempts of the integrator (default: no "
+        None, ge=1, le=UNLIMITED, description="most step attempts of the integrator (default: no "
         "limit)"
     )
     output_interval: PositiveFloat = Field(1e-3, description="output sampling interval [s]")
-    baumgarte_alpha: NonNegFloat = Field(100.0, description="alpha_bg of Eq. 26 [1/s]")
-    baumgarte_beta: NonNegFloat = Field(100.0, description="beta_bg of Eq. 26 [1/s]")
+    baumgarte_alpha: NonNegFloat = Field(DEFAULT_ALPHA, description="alpha_bg of Eq. 26 [1/s]")
+    baumgarte_beta: NonNegFloat = Field(DEFAULT_BETA, description="beta_bg of Eq. 26 [1/s]")
     strain_limit: PositiveFloat = Field(
-        0.05, description="axial strain beyond which the run is declared diverged"
+        default_of(integrate, "strain_limit"),
+        description="axial strain beyond which the run is declared diverged"
     )
 
     @model_validator(mode="after")
