@@ -28,8 +28,8 @@ from .aero import AeroSection
 from .damping import DAMPING_WAYS, DampingSection
 from .errors import ConfigError
 from .fields import Count, FiniteFloat, NonNegFloat, PositiveFloat, Ratio
-from .flapping import (PARAMETRIC_KEYS, SHARED_KEYS, STRATEGY_KEYS, FlappingSection,
-                       strategy_keys)
+from .flapping import (PARAMETRIC_KEYS, SHARED_KEYS, STRATEGIES, STRATEGY_KEYS,
+                       FlappingSection, Strategy, strategy_keys)
 from .load import load_config, validate
 from .model import Config
 from .overrides import apply_overrides, parse_override
@@ -42,7 +42,7 @@ from .wing import (GravitySection, MaterialSection, MeshSection, PointMassSectio
 __all__ = [
     "AeroSection", "Config", "ConfigError", "DAMPING_WAYS", "DampingSection", "FlappingSection",
     "GravitySection", "MAX_SAMPLES", "MaterialSection", "MeshSection", "PARAMETRIC_KEYS",
-    "PointMassSection", "SHARED_KEYS", "STRATEGY_KEYS", "SectionSection", "SimulationSection",
+    "PointMassSection", "SHARED_KEYS", "STRATEGIES", "STRATEGY_KEYS", "Strategy", "SectionSection", "SimulationSection",
     "WingSection", "apply_overrides", "dumps_toml", "load_config", "parse_override",
     "preset_names", "strategy_keys", "validate",
     # the types of the fields

@@ -2,12 +2,9 @@
 
 from __future__ import annotations
 
-import math
-
 from pydantic import model_validator
 
 from .. import flapping as fl
-from .. import programs as pg
 from ..forces.damping import DampingModel
 from ..forces.loads import Gravity
 from ..integrators import Integrator
@@ -15,7 +12,7 @@ from ..wing import PointMass, WingModel
 from .aero import AeroSection
 from .damping import DampingSection
 from .errors import ConfigError
-from .flapping import STRATEGY_KEYS, FlappingSection
+from .flapping import FlappingSection
 from .fields import _Section
 from .simulation import SimulationSection
 from .toml import dumps_toml
@@ -116,112 +113,44 @@ class Config(_Section):
     def gravity_field(self) -> Gravity:
         return Gravity(self.gravity.acceleration, self.gravity.direction)
 
+    # -- the flapping program: the strategy's (flexwing.config.flapping)
     def flapping_frequency(self, f1: float | None = None) -> float:
         """f_F in Hz; a ratio is to f_1 of the model's own mesh (computed if not given).
 
         A composed program: its highest harmonic frequency; 0.0 where the program has no
         harmonic (a table, or a composition without one): no flapping period is defined."""
-        fp = self.flapping
-        if fp.strategy == "tabulated" or (fp.strategy == "composed"
-                                          and not pg.harmonics(fp.terms)):
-            return 0.0
-        if f1 is None and (fp.strategy == "composed" or fp.frequency_hz is None):
-            from ..modal import first_bending_frequency
-
-            f1 = first_bending_frequency(self.wing_model())
-        if fp.strategy == "composed":
-            return max(h.frequency(f1) for h in pg.harmonics(fp.terms))
-        if self.flapping.frequency_hz is not None:
-            return self.flapping.frequency_hz
-        if f1 is None:
-            from ..modal import first_bending_frequency
-
-            f1 = first_bending_frequency(self.wing_model())
-        return self.flapping.frequency_ratio * f1
+        return self.flapping.strategy_type.frequency(self, f1)
 
     def flapping_amplitude(self) -> float:
         """a_F in rad (Eq. 36's scale): the amplitude of HF, SHF, RF; the largest harmonic
-        amplitude given as an angle of a composed program; 0.0 where there is none."""
-        fp = self.flapping
-        if fp.strategy in ("tabulated", "CRF"):  # CRF: the servo decides it during the run
-            return 0.0
-        if fp.strategy == "composed":
-            return max((abs(h.value()) for h in pg.harmonics(fp.terms) if h.carries_angle),
-                       default=0.0)
-        return abs(math.radians(fp.amplitude_deg))
+        amplitude given as an angle of a composed program; 0.0 where there is none (a table;
+        CRF, whose servo decides it during the run)."""
+        return self.flapping.strategy_type.amplitude(self.flapping)
 
     def program(self, f1: float | None = None) -> fl.Program:
-        fp = self.flapping
-        if fp.strategy == "CRF":
-            raise ConfigError("flapping.strategy = 'CRF': theta(t) is decided by the servo "
-                              "during the run (flexwing.simulate or "
-                              "flexwing.resonance.controlled_resonance); it has no program")
-        if fp.strategy == "tabulated":
-            return pg.table_factor(fp.time, fp.angle, fp.angle_unit, fp.ends)
-        if fp.strategy == "composed":
-            if f1 is None and any(h.frequency_hz is None for h in pg.harmonics(fp.terms)):
-                from ..modal import first_bending_frequency
-
-                f1 = first_bending_frequency(self.wing_model())
-            return pg.composed_program(fp.terms, f1)
-        amp = math.radians(fp.amplitude_deg)
-        freq = self.flapping_frequency(f1)
-        if fp.strategy == "HF":
-            return fl.harmonic_flapping(amp, freq)
-        if fp.strategy == "SHF":
-            return fl.smooth_harmonic_flapping(amp, freq, fp.ramp_start, fp.ramp_end)
-        return fl.resonant_flapping(
-            amp, freq, (fp.ramp_start, fp.ramp_end), (fp.stop_start, fp.stop_end)
-        )
+        return self.flapping.strategy_type.program(self, f1)
 
     def end_time(self, f1: float | None = None) -> float:
         """``simulation.t_end`` or the default: ramp + 5 cycles; RF: flapping stop + 2 s.
 
         A composed program: its stop + 2 s if every term ramps down, else its last ramp + 5
         cycles of its slowest harmonic; a table (or a composition with neither) has no
-        default (see :meth:`default_end_undefined`)."""
-        fp = self.flapping
-        if fp.strategy == "CRF" and fp.cycles is not None:  # nominal: the servo may retune f
-            return fp.cycles / self.flapping_frequency(f1)
+        default (see :meth:`default_end_undefined`). CRF with ``flapping.cycles``: that many
+        cycles at the start frequency, whatever ``simulation.t_end``."""
+        strategy = self.flapping.strategy_type
+        fixed = strategy.fixed_end(self, f1)
+        if fixed is not None:
+            return fixed
         if self.simulation.t_end is not None:
             return self.simulation.t_end
         why = self.default_end_undefined()
         if why:
             raise ConfigError(why)
-        if fp.strategy == "composed":
-            stop = pg.stop_time(fp.terms)
-            if math.isfinite(stop):
-                return max(stop, 0.0) + 2.0
-            if f1 is None and any(h.frequency_hz is None for h in pg.harmonics(fp.terms)):
-                from ..modal import first_bending_frequency
-
-                f1 = first_bending_frequency(self.wing_model())
-            slowest = min(h.frequency(f1) for h in pg.harmonics(fp.terms))
-            return max(pg.ramp_end(fp.terms), 0.0) + 5.0 / slowest
-        if fp.strategy == "RF":
-            return max(fp.stop_end, 0.0) + 2.0
-        ramp = max(fp.ramp_end, 0.0) if fp.strategy == "SHF" else 0.0
-        return ramp + 5.0 / self.flapping_frequency(f1)
+        return strategy.default_end(self, f1)
 
     def default_end_undefined(self) -> str | None:
         """Why this program has no default end time (None if it has one)."""
-        fp = self.flapping
-        if fp.strategy == "CRF":
-            if fp.cycles is None:
-                return ("simulation.t_end: required for flapping.strategy = 'CRF' unless "
-                        "flapping.cycles is given (the run length: flapping.cycles cycles, or "
-                        "the whole cycles that end by simulation.t_end)")
-            return None
-        if fp.strategy == "tabulated":
-            what = "a table has no flapping period"
-        elif fp.strategy == "composed" and not math.isfinite(pg.stop_time(fp.terms)) and (
-                pg.has_table(fp.terms) or not pg.harmonics(fp.terms)):
-            what = ("a composed program with a table or without a harmonic, that does not "
-                    "ramp down in every term, has no flapping period")
-        else:
-            return None
-        return (f"simulation.t_end: required for flapping.strategy = {fp.strategy!r} ({what} "
-                "to set the default end, ramp + 5 cycles); give simulation.t_end (--t-end)")
+        return self.flapping.strategy_type.end_undefined(self.flapping)
 
     @model_validator(mode="after")
     def _end_defined(self):
@@ -232,30 +161,15 @@ class Config(_Section):
         return self
 
     @model_validator(mode="after")
-    def _crf_needs_damping(self):
-        if self.flapping.strategy == "CRF":
-            if self.damping.model == "none":
-                raise ValueError(
-                    "flapping.strategy = 'CRF' needs damping: without it the resonant "
-                    "amplitude grows without bound and there is nothing to replace; add a "
-                    "[damping] section, e.g. damping.model = 'rayleigh', damping.ratio = 0.02")
-            if self.simulation.initial_state != "straight":
-                raise ValueError(
-                    f"simulation.initial_state = {self.simulation.initial_state!r}: "
-                    "flapping.strategy = 'CRF' starts from the straight wing at rest; allowed: "
-                    "'straight'")
+    def _suits_the_strategy(self):
+        """What the strategy needs of the other sections (CRF: damping, a straight start)."""
+        self.flapping.strategy_type.check_config(self)
         return self
 
     def servo(self):
         """The :class:`~flexwing.resonance.ResonantServo` of a CRF ``[flapping]`` section
         (its defaults where a key is not given)."""
-        from ..resonance import ResonantServo
-
-        fp = self.flapping
-        if fp.strategy != "CRF":
-            raise ConfigError(f"flapping.strategy = {fp.strategy!r}: only 'CRF' has a servo")
-        given = {k: getattr(fp, k) for k in STRATEGY_KEYS["CRF"] if k != "cycles"}
-        return ResonantServo(**{k: v for k, v in given.items() if v is not None})
+        return self.flapping.strategy_type.servo(self.flapping)
 
     def integrator(self) -> Integrator:
         s = self.simulation

@@ -6,7 +6,7 @@ import tomllib
 from typing import Any
 
 from .errors import ConfigError
-from .flapping import PARAMETRIC_KEYS, STRATEGY_KEYS, strategy_keys
+from .flapping import ALL_KEYS, strategy_keys
 
 
 def parse_override(item: str) -> tuple[list[str], Any]:
@@ -27,9 +27,6 @@ def parse_override(item: str) -> tuple[list[str], Any]:
     return key.split("."), doc["v"]
 
 
-_ALL_STRATEGY_KEYS = {k for keys in (PARAMETRIC_KEYS, *STRATEGY_KEYS.values()) for k in keys}
-
-
 def apply_overrides(data: dict, overrides: list[str] | dict) -> dict:
     items = overrides.items() if isinstance(overrides, dict) else (
         parse_override(o) for o in overrides
@@ -47,7 +44,7 @@ def apply_overrides(data: dict, overrides: list[str] | dict) -> dict:
             # to CRF: the servo sets the amplitude, so the keys of the file's strategy that CRF
             # does not use go (a switch to another strategy still refuses them)
             keep = strategy_keys(value) if isinstance(value, str) else ()
-            for k in [k for k in node if k not in keep and k in _ALL_STRATEGY_KEYS
+            for k in [k for k in node if k not in keep and k in ALL_KEYS
                       and ("flapping", k) not in overridden]:
                 node.pop(k)  # a key of the file's strategy (one given by --set stays)
         node[path[-1]] = value
