@@ -22,7 +22,6 @@ The kernel data is a :data:`SystemData` record built by :class:`System`.
 
 from __future__ import annotations
 
-import math
 from collections import namedtuple
 from dataclasses import dataclass, field
 
@@ -39,6 +38,7 @@ from .forces.aero import AeroModel, NoAero, added_mass_force, strip_forces_free
 from .forces.records import is_record as _is_record
 from .forces.damping import DampingModel
 from .forces.loads import Gravity, forces_for
+from .validation import is_finite_number
 from .wing import WingModel
 
 ELIMINATED = 0
@@ -411,9 +411,7 @@ class System:
         form = Formulation.get(self.formulation)
         for name in ("alpha", "beta"):
             val = getattr(self, name)
-            if isinstance(val, bool) or not (
-                isinstance(val, (int, float)) and math.isfinite(val) and val >= 0
-            ):
+            if not is_finite_number(val) or val < 0:
                 raise ValueError(f"baumgarte {name} = {val!r}: must be a finite number >= 0")
         w = self.wing
         n = w.mesh.coordinates

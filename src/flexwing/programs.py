@@ -54,6 +54,7 @@ from pydantic import (
 )
 
 from . import flapping as fl
+from .validation import FiniteFloat, PositiveFloat
 
 #: Most samples of one table.
 MAX_TABLE_SAMPLES = 1_000_000
@@ -69,12 +70,6 @@ class NestedError(ValueError):
     inside an array): the configuration's error formatter prefixes that location."""
 
 
-def _no_bool(value):
-    if isinstance(value, bool):
-        raise ValueError(f"expected a number, got the boolean {str(value).lower()}")
-    return value
-
-
 def _samples(value):
     """An array of numbers (not booleans or strings) -> a tuple of floats."""
     if not isinstance(value, (list, tuple)):
@@ -87,9 +82,6 @@ def _samples(value):
     return tuple(float(x) for x in value)
 
 
-_Number = BeforeValidator(_no_bool)
-FiniteFloat = Annotated[float, _Number, Field(allow_inf_nan=False)]
-PositiveFloat = Annotated[float, _Number, Field(gt=0, allow_inf_nan=False)]
 Samples = Annotated[tuple[float, ...], BeforeValidator(_samples)]
 
 

@@ -71,6 +71,7 @@ from .integrators._common import STATS_FIELDS, STATUS_TEXT, Samples
 from .integrators.base import UNLIMITED, new_samples, trajectory
 from .modal import damped_modes, damping_matrix, modal_analysis, stiffness_matrix
 from .results import build_dataset
+from .validation import MAX_SAMPLES, is_finite_number
 
 __all__ = ["LinearResponse", "ResonantServo", "linear_response", "controlled_resonance", "cycles_csv_text", "write_cycles_csv",
            "linear_tip_response",
@@ -104,8 +105,7 @@ class ResonantServo:
     def __post_init__(self) -> None:
         def positive(name, lo=0.0, hi=math.inf, closed=False):
             v = getattr(self, name)
-            ok = (isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
-                  and (lo <= v if closed else lo < v) and v <= hi)
+            ok = is_finite_number(v) and (lo <= v if closed else lo < v) and v <= hi
             if not ok:
                 raise ValueError(f"servo.{name} = {v!r}: must be a finite number in "
                                  f"{'[' if closed else '('}{lo}, {hi}]")
@@ -360,9 +360,10 @@ def controlled_resonance(config: Config | str | Path, servo: ResonantServo | Non
     acc = system.acceleration(0.0, q, v)
     state = integ.start(q, v, acc, 0.0, t_max)
     dt_out = s.output_interval if samples_per_cycle is None else 1.0 / (f0 * samples_per_cycle)
-    if t_max / dt_out > 1e7:
+    if t_max / dt_out > MAX_SAMPLES:
         raise ConfigError(f"simulation.output_interval = {dt_out:g}: "
-                          f"{t_max / dt_out:.3g} samples, more than 1e7; choose a larger one")
+                          f"{t_max / dt_out:.3g} samples, more than {MAX_SAMPLES:.0e}; choose a "
+                          "larger one")
     t_out = np.arange(int(math.floor(t_max / dt_out)) + 1) * dt_out
     samples = new_samples(system, t_out, q.size)  # no acceleration rows: CRF has no air
     samples.q[0], samples.v[0] = q, v

@@ -19,6 +19,7 @@ from typing import Any
 import numpy as np
 
 from .config import ConfigError
+from .validation import is_finite_number
 
 @dataclass(frozen=True)
 class SteadyState:
@@ -43,7 +44,7 @@ class SteadyState:
 
     def __post_init__(self):
         t, c, m = self.tolerance, self.cycles, self.max_cycles
-        if isinstance(t, bool) or not isinstance(t, (int, float)) or not (0 < t < 1):
+        if not is_finite_number(t) or not 0 < t < 1:
             raise ConfigError(f"--steady-tolerance = {t!r}: must be a number > 0 and < 1 "
                               "(the relative transient left and amplitude spread, e.g. 1e-3)")
         if isinstance(c, bool) or not isinstance(c, int) or c < 2:

@@ -1,12 +1,17 @@
-"""Checks of user-given numbers shared by the schema and the domain objects (no numba here).
+"""Checks of user-given numbers, shared by the schema and the domain objects (no numba here).
 
-:func:`is_finite_number` is the one test of "a finite number, not a bool" (TOML's and Python's
+:func:`is_finite_number` is the one test of "a finite number, not a bool" (Python's and TOML's
 ``true`` would otherwise pass as 1); :func:`finite_number` raises the usual message with it.
+The pydantic types (:data:`FiniteFloat`, ...) apply the same rule to the fields of the
+configuration (:mod:`flexwing.config`, :mod:`flexwing.programs`).
 """
 
 from __future__ import annotations
 
 import math
+from typing import Annotated
+
+from pydantic import BeforeValidator, Field
 
 #: Most output samples a run may ask for (each holds the nodal coordinates and velocities).
 MAX_SAMPLES = 10_000_000
@@ -28,3 +33,22 @@ def finite_number(name: str, value, *, gt: float | None = None,
         bound = f" > {gt:g}" if gt is not None else f" >= {ge:g}" if ge is not None else ""
         raise ValueError(f"{name} = {value!r}: must be a finite number{bound}")
     return float(value)
+
+
+def no_bool(value):
+    """TOML ``true``/``false`` are not numbers (pydantic would read them as 1 and 0)."""
+    if isinstance(value, bool):
+        raise ValueError(f"expected a number, got the boolean {str(value).lower()}")
+    return value
+
+
+#: The before-validator of every numeric field: a bool is refused.
+NUMBER = BeforeValidator(no_bool)
+FiniteFloat = Annotated[float, NUMBER, Field(allow_inf_nan=False)]
+PositiveFloat = Annotated[float, NUMBER, Field(gt=0, allow_inf_nan=False)]
+NonNegFloat = Annotated[float, NUMBER, Field(ge=0, allow_inf_nan=False)]
+
+
+def bounded(**bounds) -> type:
+    """A finite float, not a bool, within ``bounds`` (``gt``, ``ge``, ``lt``, ``le``)."""
+    return Annotated[float, NUMBER, Field(allow_inf_nan=False, **bounds)]

@@ -18,6 +18,7 @@ from .ancf import element as el
 from .ancf.banded import BAND, band_from_elements
 from .ancf.mesh import Mesh
 from .forces.elastic import Elastic
+from .validation import finite_number, is_finite_number
 
 #: Points of interest (Sec. 2): label -> fraction of the outer-wing length from A.
 POINTS = {"A": 0.0, "Q1": 0.2, "Q2": 0.4, "Q3": 0.6, "Q4": 0.8, "T": 1.0}
@@ -58,17 +59,11 @@ class ExactElastic(ElasticModel):
 
 
 def _positive(name: str, value: float) -> None:
-    if isinstance(value, bool) or not (
-        isinstance(value, (int, float)) and math.isfinite(value) and value > 0
-    ):
-        raise ValueError(f"{name} = {value!r}: must be a finite number > 0")
+    finite_number(name, value, gt=0)
 
 
 def _non_negative(name: str, value: float) -> None:
-    if isinstance(value, bool) or not (
-        isinstance(value, (int, float)) and math.isfinite(value) and value >= 0
-    ):
-        raise ValueError(f"{name} = {value!r}: must be a finite number >= 0")
+    finite_number(name, value, ge=0)
 
 
 @dataclass(frozen=True)
@@ -86,9 +81,7 @@ class PointMass:
     rotary_inertia: float = 0.0
 
     def __post_init__(self) -> None:
-        if isinstance(self.position, bool) or not (
-            isinstance(self.position, (int, float)) and 0.0 <= self.position <= 1.0
-        ):
+        if not is_finite_number(self.position) or not 0.0 <= self.position <= 1.0:
             raise ValueError(f"point_masses.position = {self.position!r}: must be in [0, 1]")
         _non_negative("point_masses.mass", self.mass)
         _non_negative("point_masses.rotary_inertia", self.rotary_inertia)

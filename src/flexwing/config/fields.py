@@ -1,4 +1,5 @@
-"""The number types of the schema's fields and the base of every section."""
+"""The number types of the schema's fields, the base of every section, and the two ways a
+field reads the domain: :func:`default_of` (a default) and :func:`one_of` (a registry)."""
 
 from __future__ import annotations
 
@@ -6,27 +7,16 @@ import dataclasses
 import inspect
 from typing import Annotated, Literal
 
-from pydantic import BaseModel, BeforeValidator, ConfigDict, Field
+from pydantic import BaseModel, ConfigDict
 
+from ..validation import NUMBER as _Number
+from ..validation import FiniteFloat, NonNegFloat, PositiveFloat, bounded
 
-def _no_bool(value):
-    """TOML ``true``/``false`` are not numbers (pydantic would read them as 1 and 0)."""
-    if isinstance(value, bool):
-        raise ValueError(f"expected a number, got the boolean {str(value).lower()}")
-    return value
-
-
-_Number = BeforeValidator(_no_bool)
-PositiveFloat = Annotated[float, _Number, Field(gt=0, allow_inf_nan=False)]
-NonNegFloat = Annotated[float, _Number, Field(ge=0, allow_inf_nan=False)]
-FiniteFloat = Annotated[float, _Number, Field(allow_inf_nan=False)]
 Count = Annotated[int, _Number]
-Ratio = Annotated[float, _Number, Field(ge=0, lt=1, allow_inf_nan=False)]
+Ratio = bounded(ge=0, lt=1)
 
-
-def bounded(**bounds) -> type:
-    """A finite float, not a bool, within ``bounds`` (``gt``, ``ge``, ``lt``, ``le``)."""
-    return Annotated[float, _Number, Field(allow_inf_nan=False, **bounds)]
+__all__ = ["Count", "FiniteFloat", "NonNegFloat", "PositiveFloat", "Ratio", "bounded",
+           "default_of", "one_of", "_Number", "_Section"]
 
 
 def one_of(names) -> type:

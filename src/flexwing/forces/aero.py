@@ -48,6 +48,7 @@ from numba.extending import overload
 from ..aero.strip import SectionConstants, section
 from ..ancf.banded import BAND, WIDTH
 from ..flapping import evaluate
+from ..validation import is_finite_number
 from .records import is_record
 
 LIFT_DEFICIENCIES = ("jones", "theodorsen", "none")
@@ -95,7 +96,7 @@ def strip_array(**columns) -> np.ndarray:
 
 
 def _finite(name: str, value, low=None, high=None, low_open=False) -> float:
-    if isinstance(value, bool) or not (isinstance(value, (int, float)) and math.isfinite(value)):
+    if not is_finite_number(value):
         raise ValueError(f"aero.{name} = {value!r}: must be a finite number")
     v = float(value)
     if low is not None and (v < low or (low_open and v == low)):

@@ -77,6 +77,7 @@ from numba.extending import overload
 from ..ancf import element as el
 from ..ancf.banded import BAND, WIDTH
 from ..flapping import evaluate
+from ..validation import finite_number, is_finite_number
 from .records import is_record
 
 NONE = 0
@@ -109,11 +110,7 @@ NO_DAMPING = NoDamping(NONE)
 
 
 def _coefficient(name: str, value) -> float:
-    if isinstance(value, bool) or not (
-        isinstance(value, (int, float)) and math.isfinite(value) and value >= 0
-    ):
-        raise ValueError(f"damping.{name} = {value!r}: must be a finite number >= 0")
-    return float(value)
+    return finite_number(f"damping.{name}", value, ge=0)
 
 
 @dataclass(frozen=True)
@@ -267,8 +264,7 @@ def frame_velocity(wing, theta: float, theta_dot: float) -> np.ndarray:
 
 
 def _ratio(name: str, z) -> float:
-    if isinstance(z, bool) or not (isinstance(z, (int, float)) and math.isfinite(z)
-                                   and 0 <= z < 1):
+    if not is_finite_number(z) or not 0 <= z < 1:
         raise ValueError(f"damping.{name}: {z!r} is not a damping ratio; must be in [0, 1)")
     return float(z)
 

@@ -14,6 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from . import Forces
+from ..validation import is_finite_number
 from .damping import NO_DAMPING
 
 
@@ -27,7 +28,7 @@ class Gravity:
 
     def __post_init__(self) -> None:
         a = self.acceleration
-        if isinstance(a, bool) or not (isinstance(a, (int, float)) and math.isfinite(a) and a >= 0):
+        if not is_finite_number(a) or a < 0:
             raise ValueError(f"gravity.acceleration = {a!r}: must be a finite number >= 0 [m/s^2]")
         d = tuple(self.direction)
         if len(d) != 2 or not all(isinstance(x, (int, float)) and math.isfinite(x) for x in d):

@@ -17,6 +17,7 @@ from typing import Callable, ClassVar
 import numpy as np
 
 from ..equations import expand_samples
+from ..validation import MAX_SAMPLES, finite_number
 from ._common import (MAX_STEPS, NEWTON_FAILURE, NONFINITE, OK, STATS_FIELDS, STATUS_TEXT,
                       STEP_UNDERFLOW, STRAIN_LIMIT, Controller, Limits, Samples, StepState)
 
@@ -47,10 +48,7 @@ class Trajectory:
 
 def _check_positive(owner, **values):
     for name, val in values.items():
-        if isinstance(val, bool) or not (
-            isinstance(val, (int, float)) and math.isfinite(val) and val > 0
-        ):
-            raise ValueError(f"{owner}.{name} = {val!r}: must be a finite number > 0")
+        finite_number(f"{owner}.{name}", val, gt=0)
 
 
 class Integrator:
@@ -151,10 +149,10 @@ def integrate(
     if max_steps is not None and (isinstance(max_steps, bool) or not isinstance(max_steps, int)
                                   or max_steps < 1):
         raise ValueError(f"simulation.max_steps = {max_steps!r}: must be an integer >= 1")
-    if t_end / output_interval > 1e7:
+    if t_end / output_interval > MAX_SAMPLES:
         raise ValueError(
             f"simulation.output_interval = {output_interval}: {t_end / output_interval:.3g} "
-            "samples requested, more than 1e7; choose a larger interval"
+            f"samples requested, more than {MAX_SAMPLES:.0e}; choose a larger interval"
         )
     n_out = int(math.floor(t_end / output_interval + 1e-9)) + 1
     t_out = np.arange(n_out) * output_interval
