@@ -59,7 +59,8 @@ from .validation import FiniteFloat, PositiveFloat
 #: Most samples of one table.
 MAX_TABLE_SAMPLES = 1_000_000
 
-ENDS = Literal["natural", "not-a-knot", "clamped"]
+#: The spline end conditions, those of :class:`flexwing.flapping.Tabulated`.
+ENDS = Literal[fl.Tabulated.ENDS]
 AngleUnit = Literal["deg", "rad"]
 _UNIT_WORDS = {"deg": "deg", "degree": "deg", "degrees": "deg", "°": "deg",
                "rad": "rad", "radian": "rad", "radians": "rad"}
