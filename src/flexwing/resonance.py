@@ -71,7 +71,8 @@ from .integrators._common import STATS_FIELDS, STATUS_TEXT, Samples
 from .integrators.base import UNLIMITED, new_samples, trajectory
 from .modal import damped_modes, damping_matrix, modal_analysis, stiffness_matrix
 from .results import build_dataset
-from .validation import MAX_SAMPLES, is_finite_number
+from .servo import ResonantServo
+from .validation import MAX_SAMPLES
 
 __all__ = ["LinearResponse", "ResonantServo", "linear_response", "controlled_resonance", "cycles_csv_text", "write_cycles_csv",
            "linear_tip_response",
@@ -79,54 +80,6 @@ __all__ = ["LinearResponse", "ResonantServo", "linear_response", "controlled_res
 
 #: ``mean_actuator_power`` is the positive actuator work per second over this many last cycles.
 MEAN_POWER_CYCLES = 5
-
-
-@dataclass(frozen=True)
-class ResonantServo:
-    """Settings of the CRF servo (SI units, angles in degrees).
-
-    ``target_tip_amplitude`` [m]: half the peak-to-peak of the tip height to reach and hold.
-    ``max_amplitude_deg``: the largest input amplitude; ``max_change_deg`` the largest change
-    per cycle (default a quarter of the largest amplitude). ``frequency_tracking``: ``"none"``
-    (the frequency stays) or ``"phase"``. ``damping_ratio``: the envelope model's ratio (None: the first bending
-    mode's, from :func:`flexwing.modal.damped_modes`).
-    """
-
-    target_tip_amplitude: float
-    max_amplitude_deg: float = 5.0
-    max_change_deg: float | None = None
-    frequency_tracking: str = "none"
-    damping_ratio: float | None = None
-    deadbeat: float = 0.2
-    phase_gain: float = 0.2
-    max_frequency_change: float = 0.01
-    frequency_range: float = 0.2
-
-    def __post_init__(self) -> None:
-        def positive(name, lo=0.0, hi=math.inf, closed=False):
-            v = getattr(self, name)
-            ok = is_finite_number(v) and (lo <= v if closed else lo < v) and v <= hi
-            if not ok:
-                raise ValueError(f"servo.{name} = {v!r}: must be a finite number in "
-                                 f"{'[' if closed else '('}{lo}, {hi}]")
-
-        positive("target_tip_amplitude")
-        positive("max_amplitude_deg", hi=45.0)
-        if self.max_change_deg is not None:
-            positive("max_change_deg", hi=self.max_amplitude_deg)
-        if self.damping_ratio is not None:
-            positive("damping_ratio", hi=0.5)
-        positive("deadbeat", hi=1.0, closed=True)
-        positive("phase_gain", hi=5.0, closed=True)
-        positive("max_frequency_change", hi=0.2)
-        positive("frequency_range", hi=0.9)
-        if self.frequency_tracking not in ("none", "phase"):
-            raise ValueError(f"servo.frequency_tracking = {self.frequency_tracking!r}: allowed "
-                             "none, phase")
-
-    @property
-    def change_deg(self) -> float:
-        return self.max_amplitude_deg / 4 if self.max_change_deg is None else self.max_change_deg
 
 
 # --- theta(t) of a schedule ------------------------------------------------------------------

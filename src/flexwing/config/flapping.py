@@ -11,12 +11,13 @@ the order of registration, and a key of another strategy is refused.
 from __future__ import annotations
 
 import math
-from typing import Annotated, ClassVar, Literal
+from typing import Annotated, ClassVar
 
 from pydantic import Field, ValidationInfo, create_model, model_serializer, model_validator
 
 from .. import flapping as fl
 from .. import programs as pg
+from ..servo import TRACKING, ResonantServo
 from .errors import ConfigError
 from .fields import FiniteFloat, PositiveFloat, _Number, _Section, bounded, default_of, one_of
 
@@ -122,6 +123,11 @@ def _given_frequency(config, f1: float | None) -> float:
     if fp.frequency_hz is not None:
         return fp.frequency_hz
     return fp.frequency_ratio * _first_bending(config, f1)
+
+
+def _servo(name: str):
+    """The default of a :class:`~flexwing.servo.ResonantServo` setting."""
+    return default_of(ResonantServo, name)
 
 
 _RAMP = (default_of(fl.smooth_harmonic_flapping, "start"),
@@ -370,13 +376,13 @@ class CRF(Strategy):
         )),
         "max_amplitude_deg": (bounded(gt=0, le=45) | None, Field(
             None, description="CRF: the largest input (flapping) amplitude [deg], at most 45 "
-            "(default 5)"
+            f"(default {_servo('max_amplitude_deg'):g})"
         )),
         "max_change_deg": (PositiveFloat | None, Field(
             None, description="CRF: the largest change of the input amplitude per cycle [deg] "
             "(default max_amplitude_deg / 4)"
         )),
-        "frequency_tracking": (Literal["none", "phase"] | None, Field(
+        "frequency_tracking": (one_of(TRACKING) | None, Field(
             None, description="CRF: none (the default: the frequency stays at frequency_ratio / "
             "frequency_hz) or phase (a phase-locked loop follows the resonance, holding the tip "
             "deflection's lag behind theta at 90 degrees)"
@@ -387,33 +393,31 @@ class CRF(Strategy):
         )),
         "deadbeat": (bounded(ge=0, le=1) | None, Field(
             None, description="CRF: fraction of the correction that would reach the target in "
-            "one cycle that the servo adds to the holding amplitude (default 0.2; 0.5 "
-            "overshoots)"
+            "one cycle that the servo adds to the holding amplitude (default "
+            f"{_servo('deadbeat'):g}; 0.5 overshoots)"
         )),
         "phase_gain": (bounded(ge=0, le=5) | None, Field(
             None, description="CRF, frequency_tracking = phase: relative frequency change per "
-            "radian of phase error, in units of the damping ratio (default 0.2)"
+            "radian of phase error, in units of the damping ratio (default "
+            f"{_servo('phase_gain'):g})"
         )),
         "max_frequency_change": (bounded(gt=0, le=0.2) | None, Field(
             None, description="CRF, frequency_tracking = phase: largest relative frequency "
-            "change per cycle (default 0.01)"
+            f"change per cycle (default {_servo('max_frequency_change'):g})"
         )),
         "frequency_range": (bounded(gt=0, le=0.9) | None, Field(
             None, description="CRF, frequency_tracking = phase: the frequency stays within "
-            "this fraction of the start frequency (default 0.2)"
+            f"this fraction of the start frequency (default {_servo('frequency_range'):g})"
         )),
     }
     shared = ("frequency_ratio", "frequency_hz")
-    #: the servo's largest input amplitude where max_amplitude_deg is not given [deg]
-    #: (:class:`flexwing.resonance.ResonantServo`, whose module is not imported here: xarray)
-    DEFAULT_MAX_AMPLITUDE_DEG = 5.0
 
     @classmethod
     def check(cls, fp) -> None:
         if fp.target_tip_amplitude is None:
             raise ValueError("flapping.target_tip_amplitude: required for flapping.strategy "
                              "= 'CRF' (the tip amplitude to hold [m], half peak-to-peak)")
-        limit = (cls.DEFAULT_MAX_AMPLITUDE_DEG if fp.max_amplitude_deg is None
+        limit = (_servo("max_amplitude_deg") if fp.max_amplitude_deg is None
                  else fp.max_amplitude_deg)
         if fp.max_change_deg is not None and fp.max_change_deg > limit:
             raise ValueError(f"flapping.max_change_deg = {fp.max_change_deg!r}: must be at "
@@ -460,8 +464,6 @@ class CRF(Strategy):
 
     @classmethod
     def servo(cls, fp):
-        from ..resonance import ResonantServo
-
         given = {k: getattr(fp, k) for k in cls.own if k != "cycles"}
         return ResonantServo(**{k: v for k, v in given.items() if v is not None})
 

@@ -167,7 +167,7 @@ class Config(_Section):
         return self
 
     def servo(self):
-        """The :class:`~flexwing.resonance.ResonantServo` of a CRF ``[flapping]`` section
+        """The :class:`~flexwing.servo.ResonantServo` of a CRF ``[flapping]`` section
         (its defaults where a key is not given)."""
         return self.flapping.strategy_type.servo(self.flapping)
 
