@@ -30,7 +30,9 @@ def _shown(value) -> str:
     return text if len(text) <= 80 else text[:60] + f"... ({len(text)} characters)"
 
 
-def _format(exc: ValidationError, label: str) -> str:
+def message(exc: ValidationError, label: str) -> str:
+    """The one-line message of a validation error: its errors, each ``LABEL: KEY = VALUE: WHY``
+    (or the like), joined by ``; ``."""
     lines = []
     for err in exc.errors():
         loc = _location(err["loc"])

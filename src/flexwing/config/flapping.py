@@ -4,8 +4,9 @@ A :class:`Strategy` subclass is registered by its ``name``; it declares the fiel
 to the section (``own``) and the keys of other strategies it uses too (``shared``), checks a
 section of its kind, and builds what the run needs: theta(t) (:meth:`Strategy.program`), its
 frequency and amplitude, and the default end time. :data:`FlappingSection` is made from the
-registry: its ``strategy`` allows the registered names, its fields are the strategies' own in
-the order of registration, and a key of another strategy is refused.
+registry when this module is imported (so a strategy is defined here, above it): its
+``strategy`` allows the registered names, its fields are the strategies' own in the order of
+registration, and a key of another strategy is refused.
 """
 
 from __future__ import annotations

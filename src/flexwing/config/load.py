@@ -6,10 +6,10 @@ from pathlib import Path
 
 from pydantic import ValidationError
 
-from .errors import ConfigError, _format
+from .errors import ConfigError, message
 from .model import Config
 from .overrides import apply_overrides
-from .presets import _read_source, preset_names
+from .presets import read_source, preset_names
 
 
 def validate(data: dict, label: str = "config", base_dir: str | Path | None = None) -> Config:
@@ -18,8 +18,7 @@ def validate(data: dict, label: str = "config", base_dir: str | Path | None = No
     try:
         return Config.model_validate(data, context={"base_dir": base_dir})
     except ValidationError as exc:
-        raise ConfigError(_format(exc, label)) from None
-
+        raise ConfigError(message(exc, label)) from None
 
 
 def load_config(source: str | Path | dict, overrides: list[str] | dict | None = None) -> Config:
@@ -28,7 +27,7 @@ def load_config(source: str | Path | dict, overrides: list[str] | dict | None = 
     if isinstance(source, dict):
         data, label = source, "config"
     else:
-        data, label = _read_source(source)
+        data, label = read_source(source)
         if str(source) not in preset_names():
             base_dir = Path(label).absolute().parent
     if overrides:

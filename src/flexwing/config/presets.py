@@ -14,7 +14,7 @@ def preset_names() -> list[str]:
     return sorted(p.name[:-5] for p in files if p.name.endswith(".toml"))
 
 
-def _read_source(source: str | Path) -> tuple[dict, str]:
+def read_source(source: str | Path) -> tuple[dict, str]:
     """(dict, label) from a preset name or a TOML path."""
     src = str(source)
     if src in preset_names():
