@@ -4,12 +4,13 @@ A configuration is a :class:`Config`; :func:`load_config` reads a preset name or
 applies ``--set`` style overrides and validates. Every error is a :class:`ConfigError` whose
 message names the field, the value given and what is allowed.
 
-The modules, one job each: :mod:`.fields` (the number types of the fields), :mod:`.wing`
-(``[wing]``, ``[section]``, ``[material]``, ``[mesh]``, ``[[point_masses]]``, ``[gravity]``),
-:mod:`.damping`, :mod:`.aero`, :mod:`.flapping` (the strategies of ``[flapping]``),
-:mod:`.simulation`, :mod:`.model` (:class:`Config`), :mod:`.presets`, :mod:`.overrides`
-(``--set``), :mod:`.errors` (:class:`ConfigError` and its messages), :mod:`.toml` (the
-writer) and :mod:`.load`.
+The modules, one job each: :mod:`.fields` (the number types of the fields and the readers of
+the domain's defaults and registries), :mod:`.wing` (``[wing]``, ``[section]``,
+``[material]``, ``[mesh]``, ``[[point_masses]]``, ``[gravity]``), :mod:`.damping`,
+:mod:`.aero`, :mod:`.flapping` (the strategies of ``[flapping]``), :mod:`.simulation`,
+:mod:`.model` (:class:`Config`), :mod:`.presets`, :mod:`.overrides` (``--set``),
+:mod:`.errors` (:class:`ConfigError` and its messages), :mod:`.toml` (the writer) and
+:mod:`.load` (:func:`load_config`, :func:`validate`). Everything is importable from here.
 """
 
 from __future__ import annotations
@@ -42,12 +43,12 @@ from .wing import (GravitySection, MaterialSection, MeshSection, PointMassSectio
 __all__ = [
     "AeroSection", "Config", "ConfigError", "DAMPING_WAYS", "DampingSection", "FlappingSection",
     "GravitySection", "MAX_SAMPLES", "MaterialSection", "MeshSection", "PARAMETRIC_KEYS",
-    "PointMassSection", "SHARED_KEYS", "STRATEGIES", "STRATEGY_KEYS", "Strategy", "SectionSection", "SimulationSection",
-    "WingSection", "apply_overrides", "dumps_toml", "load_config", "parse_override",
-    "preset_names", "strategy_keys", "validate",
+    "PointMassSection", "SHARED_KEYS", "STRATEGIES", "STRATEGY_KEYS", "SectionSection",
+    "SimulationSection", "Strategy", "WingSection", "apply_overrides", "dumps_toml",
+    "load_config", "parse_override", "preset_names", "strategy_keys", "validate",
     # the types of the fields
     "Count", "FiniteFloat", "NonNegFloat", "PositiveFloat", "Ratio",
-    # the domain objects the configuration builds (importable from here as before)
+    # the domain objects the configuration builds, importable from here too
     "AeroModel", "DEFAULT_INTEGRATOR", "DampingModel", "ElasticModel", "Formulation", "Gravity",
     "Integrator", "PointMass", "WingModel", "fl", "pg",
 ]

@@ -19,6 +19,7 @@ from .toml import dumps_toml
 from .wing import (GravitySection, MaterialSection, MeshSection, PointMassSection,
                    SectionSection, WingSection)
 
+
 class Config(_Section):
     """A complete model: Table 1 data, mesh, flapping program and simulation settings."""
 
