@@ -203,7 +203,7 @@ def acceleration(t, q, v, sd, a):
     """``q_ddot = Mt^-1 F(t, q, v)`` into ``a``; returns the largest axial strain.
 
     The hot path of every integrator, written out in one body: each compiled call that
-    passes the system record costs about half a microsecond (a reference count per array).
+    passes the system record takes a reference count per array of it.
     """
     w = sd.work
     e, ed, f, d, dd, b = w.e, w.ed, w.f, w.d, w.dd, w.b
@@ -296,22 +296,28 @@ def residual(t, q, v, acc, sd, r):
     worst = acceleration(t, q, v, sd, a)
     for i in range(a.shape[0]):
         a[i] = acc[i] - a[i]
-    band_matvec(iteration_mass(sd, sd.forces.aero), a, r)
+    band_matvec(iteration_mass(sd), a, r)
     return worst
 
 
-def iteration_mass(sd, ar):
+def _field_type(record_type, name: str):
+    """The numba type of field ``name`` of a namedtuple's numba type (in an overload)."""
+    return record_type.types[record_type.fields.index(name)]
+
+
+def iteration_mass(sd):
     """The mass of the implicit integrators' iteration matrices: ``Mt``, or with aerodynamics
     ``Mt + M_a`` at the last tangent (:func:`jacobians`), the same array throughout a run
-    (compiled code only: resolved on the type of ``ar``)."""
+    (compiled code only: resolved on the type of the system's air record, which the
+    integrators need not know of)."""
     raise NotImplementedError("iteration_mass is called from compiled kernels only")
 
 
 @overload(iteration_mass, inline="always")
-def _iteration_mass(sd, ar):
-    if _is_record(ar, NoAero):
-        return lambda sd, ar: sd.mt
-    return lambda sd, ar: ar.mt_eff[: sd.mt.shape[0]]
+def _iteration_mass(sd):
+    if _is_record(_field_type(_field_type(sd, "forces"), "aero"), NoAero):
+        return lambda sd: sd.mt
+    return lambda sd: sd.forces.aero.mt_eff[: sd.mt.shape[0]]
 
 
 def refresh_iteration_mass(sd, ar):
@@ -446,20 +452,27 @@ class System:
         return self.data.formulation == LAGRANGE
 
     @property
+    def integrated(self) -> slice:
+        """The integrated coordinates within the full vector: all of them (Lagrange) or the
+        free ones (eliminated)."""
+        n = self.wing.mesh.coordinates
+        return slice(0, n) if self.lagrange else self.wing.family.free(n)
+
+    @property
     def size(self) -> int:
         """Number of integrated coordinates."""
-        n = self.wing.mesh.coordinates
-        return n if self.lagrange else n - 4
+        part = self.integrated
+        return part.stop - part.start
 
     def reduce(self, e: np.ndarray, ed: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Integrated coordinates ``(q, v)`` of the full ``(e, e_dot)``."""
-        if self.lagrange:
-            return np.array(e, dtype=float), np.array(ed, dtype=float)
-        return np.array(e[4:], dtype=float), np.array(ed[4:], dtype=float)
+        part = self.integrated
+        return np.array(e[part], dtype=float), np.array(ed[part], dtype=float)
 
     def joint_state(self, t: float) -> tuple[np.ndarray, np.ndarray]:
         """Node A's prescribed ``(d, d_dot)`` at ``t``."""
-        d, dd, b = np.empty(4), np.empty(4), np.empty(4)
+        size = self.wing.family.node_size
+        d, dd, b = np.empty(size), np.empty(size), np.empty(size)
         jt = self.data.joint
         joint_target(float(t), jt.factors, jt.starts, jt.inner_length, d, dd, b)
         return d, dd
@@ -474,9 +487,10 @@ class System:
         th, _, _ = self.program(t0)
         e = self.wing.straight(float(th[0])) if shape is None else np.array(shape, dtype=float)
         d, dd = self.joint_state(t0)
-        e[:4] = d
+        root = self.wing.family.root
+        e[root] = d
         ed = np.zeros_like(e)
-        ed[:4] = dd
+        ed[root] = dd
         return self.reduce(e, ed)
 
     def full(self, t, q, v) -> tuple[np.ndarray, np.ndarray, float]:
