@@ -54,11 +54,13 @@ from pydantic import (
 )
 
 from . import flapping as fl
+from .validation import FiniteFloat, PositiveFloat
 
 #: Most samples of one table.
 MAX_TABLE_SAMPLES = 1_000_000
 
-ENDS = Literal["natural", "not-a-knot", "clamped"]
+#: The spline end conditions, those of :class:`flexwing.flapping.Tabulated`.
+ENDS = Literal[fl.Tabulated.ENDS]
 AngleUnit = Literal["deg", "rad"]
 _UNIT_WORDS = {"deg": "deg", "degree": "deg", "degrees": "deg", "°": "deg",
                "rad": "rad", "radian": "rad", "radians": "rad"}
@@ -67,12 +69,6 @@ _UNIT_WORDS = {"deg": "deg", "degree": "deg", "degrees": "deg", "°": "deg",
 class NestedError(ValueError):
     """A validation message relative to the location of the failing item (a factor or a term
     inside an array): the configuration's error formatter prefixes that location."""
-
-
-def _no_bool(value):
-    if isinstance(value, bool):
-        raise ValueError(f"expected a number, got the boolean {str(value).lower()}")
-    return value
 
 
 def _samples(value):
@@ -87,9 +83,6 @@ def _samples(value):
     return tuple(float(x) for x in value)
 
 
-_Number = BeforeValidator(_no_bool)
-FiniteFloat = Annotated[float, _Number, Field(allow_inf_nan=False)]
-PositiveFloat = Annotated[float, _Number, Field(gt=0, allow_inf_nan=False)]
 Samples = Annotated[tuple[float, ...], BeforeValidator(_samples)]
 
 
