@@ -37,6 +37,9 @@ Limits = namedtuple("Limits", ["t_end", "rtol", "atol", "h_min", "h_max", "strai
 Controller = namedtuple("Controller", ["safety", "min_factor", "max_factor", "exponent",
                                        "newton_failure_factor", "cap_growth"])
 
+#: unit round-off of float64
+EPS = 2.220446049250313e-16
+
 # statistics, by name
 STEPS = 0
 REJECTED = 1
@@ -107,6 +110,28 @@ def stage_point(tab_a, i, dq, dv, q, v, h, yq, yv):
                 sv += aij * dv[j, m]
         yq[m] = q[m] + h * sq
         yv[m] = v[m] + h * sv
+
+
+@njit(cache=True)
+def velocity_floor(shift, newton_tol):
+    """The smallest velocity scale of Newton's test, per unit of ``|q_i|``:
+    ``10 uround shift / newton_tol``, with ``shift`` the largest ``1 / h`` factor between a
+    position and a velocity of the iteration (radau5: ``mu_r / h``, the stage velocities being
+    ``Zv = A^-1 Zq / h - v``; SDIRK: ``1 / (h gamma)``, ``Q_i = q_hat + h gamma V_i``).
+
+    Hairer's ``FNEWT >= 10 uround / rtol`` keeps Newton's tolerance above the round-off of
+    each component, ``uround |y_i|``. That holds for the positions, but a velocity of the
+    iteration is a difference of positions divided by the step, so its increments stall at
+    ``~ shift ulp(q)``, not at ``ulp(v)``; with ``atol = rtol / 100`` and ``|v| ~ 0`` in the
+    stiff coordinates the test asked for less than that below rtol ~1e-7. On Model 1 (exact
+    model, rtol 5e-8, 0.5 s) the velocity increments of the slopes stalled at 0.005-0.05 of
+    their scale with a tolerance of 2.2e-4, all position increments below 1e-9 of theirs:
+    2737 Newton failures, the step driven from ~2 ms to ~4 us (98302 steps; error estimates of
+    the accepted steps 1e-10). The floor ``10 uround shift |q_i| / newton_tol`` is Hairer's
+    bound applied to the rounded quantity; it is far below ``atol + rtol |v_i|`` at the
+    engineering tolerances, where the test is unchanged.
+    """
+    return 10.0 * EPS * shift / newton_tol
 
 
 @njit(cache=True)

@@ -10,7 +10,8 @@ from ..ancf.banded import BAND, WIDTH, band_lu, band_solve
 from ..equations import acceleration, iteration_mass, jacobians
 from ._common import (FACTORISATIONS, FORCE_EVALUATIONS, MAX_STEPS, NEWTON_FAILURE,
                       NEWTON_ITERATIONS, NONFINITE, OK, REJECTED, STEP_UNDERFLOW, TANGENTS,
-                      accept_step, clip_step, error_norm, out_of_steps, running, step_factor)
+                      accept_step, clip_step, error_norm, out_of_steps, running, step_factor,
+                      velocity_floor)
 
 @njit(cache=True)
 def shift_matrix(mu, mt, kq, cq, nc, out):
@@ -90,6 +91,10 @@ def radau_run(c_tab, t_mat, t_inv, mu_r, mu_c, e_err, sd, state, samples, limits
     to h/32, which the cap then took 200 steps to recover from: tolerating it cut Model 1's
     steps from 2073 to 1432 and its air case's from 2415 to 1294.
 
+    Newton's increments are measured in the error test's scales ``atol + rtol |y_i|``, with
+    the velocity scales floored at the round-off the velocity increments cannot get under
+    (:func:`._common.velocity_floor`); ``newton_tol`` is Hairer's FNEWT, at least ``10 uround / rtol``.
+
     ``state.memory`` (``2 + 6 n`` numbers: the last step size, the cap and the last
     collocation polynomial) carries that state from one call to the next, so that splitting a
     run into chunks does not change it; zeros mean a fresh start.
@@ -155,9 +160,10 @@ def radau_run(c_tab, t_mat, t_inv, mu_r, mu_c, e_err, sd, state, samples, limits
         if not (band_lu(lu_r) and band_lu(lu_c)):
             return NONFINITE
         stats[FACTORISATIONS] += 2
+        v_floor = velocity_floor(mu_r / h, newton_tol)
         for i in range(n):
             sc_q[i] = 1.0 / (atol + rtol * abs(q[i]))  # inverse scales: no division in loops
-            sc_v[i] = 1.0 / (atol + rtol * abs(v[i]))
+            sc_v[i] = 1.0 / max(atol + rtol * abs(v[i]), v_floor * abs(q[i]))
         # starting values Z from the previous collocation polynomial (nodes 0, c1, c2, 1)
         if h_prev > 0.0:
             for k in range(3):

@@ -10,7 +10,7 @@ from ..equations import iteration_mass, jacobians, residual
 from ._common import (FACTORISATIONS, FORCE_EVALUATIONS, MAX_STEPS, NEWTON_FAILURE,
                       NEWTON_ITERATIONS, NONFINITE, OK, REJECTED, STEP_UNDERFLOW, TANGENTS,
                       accept_step, clip_step, error_norm, out_of_steps, running, stage_point,
-                      step_factor)
+                      step_factor, velocity_floor)
 
 
 @njit(cache=True)
@@ -50,7 +50,9 @@ def sdirk_run(tab_a, tab_b, tab_c, tab_e, gamma, sd, state, samples, limits, ctr
 
     Stage unknowns are the accelerations ``A_i``; with ``V_i = v_hat + h g A_i`` and
     ``Q_i = q_hat + h g V_i`` each stage solves ``Mt A_i - F(t_i, Q_i, V_i) = 0`` with the
-    banded iteration matrix ``Mt + h g C + (h g)^2 K`` factorised once per step.
+    banded iteration matrix ``Mt + h g C + (h g)^2 K`` factorised once per step. Newton's
+    increments are measured in the error test's scales, the velocities' floored at their
+    round-off (:func:`._common.velocity_floor`).
     """
     q, v, acc, stats, clock = state.q, state.v, state.acc, state.stats, state.clock
     rtol, atol = limits.rtol, limits.atol
@@ -94,6 +96,7 @@ def sdirk_run(tab_a, tab_b, tab_c, tab_e, gamma, sd, state, samples, limits, ctr
             return NONFINITE
         converged = True
         worst = 0.0
+        v_floor = velocity_floor(1.0 / hg, newton_tol)  # round-off of the stage velocities
         theta_est = 1.0  # Newton contraction rate, measured afresh in every step
         for i in range(s):
             stage_point(tab_a, i, sq_, sa_, q, v, h, qh, vh)
@@ -115,7 +118,7 @@ def sdirk_run(tab_a, tab_b, tab_c, tab_e, gamma, sd, state, samples, limits, ctr
                 for m in range(n):
                     ai[m] += r[m]
                     sc_q = atol + rtol * abs(qi[m])
-                    sc_v = atol + rtol * abs(vi[m])
+                    sc_v = max(atol + rtol * abs(vi[m]), v_floor * abs(qi[m]))
                     nrm += (hg * hg * r[m] / sc_q) ** 2 + (hg * r[m] / sc_v) ** 2
                 nrm = np.sqrt(nrm / (2 * n))
                 if not np.isfinite(nrm):

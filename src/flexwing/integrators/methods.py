@@ -19,7 +19,7 @@ from __future__ import annotations
 
 from typing import ClassVar
 
-from ._common import Controller
+from ._common import EPS, Controller
 from ._explicit import explicit_run
 from ._radau import radau_run
 from ._sdirk import sdirk_run
@@ -154,9 +154,9 @@ class SDIRK(Integrator):
 class Radau(Integrator):
     """Adaptive Radau IIA of order 5 (stiffly accurate, L-stable), Newton on the tangent.
 
-    Made for the 1e-6..1e-3 tolerance range of engineering runs; below rtol ~1e-7 the
-    simplified Newton iteration contracts slowly on the stiff axial modes and the steps become
-    small (Model 1 at rtol 1e-8: ~1e6 steps). For references use ``rk65``.
+    Its cost keeps the order's rate down to rtol 1e-10 (steps ~ rtol^-1/4 from the error
+    estimate of order 3; benchmarks/tolerance.py): Newton's test floors each velocity scale at
+    the round-off of the stage velocities (:func:`._common.velocity_floor`).
     """
 
     name = "radau5"
@@ -172,7 +172,7 @@ class Radau(Integrator):
         _check_positive(self.name, rtol=rtol, atol=atol, h_max=h_max)
         self.rtol, self.atol, self.h_max = float(rtol), float(atol), float(h_max)
         self.newton_max = int(newton_max)
-        self.newton_tol = max(10 * 2.2e-16 / self.rtol, min(0.03, self.rtol**0.5))
+        self.newton_tol = max(10 * EPS / self.rtol, min(0.03, self.rtol**0.5))
         self.err_v = bool(error_on_velocity)
 
     def memory_size(self, n):
