@@ -9,7 +9,8 @@ from numba import njit
 from ..ancf.banded import BAND, WIDTH, band_lu, band_solve
 from ..equations import acceleration, iteration_mass, jacobians
 from ._common import (FACTORISATIONS, FORCE_EVALUATIONS, MAX_STEPS, NEWTON_FAILURE,
-                      NEWTON_ITERATIONS, NONFINITE, OK, REJECTED, STEP_UNDERFLOW, TANGENTS,
+                      NEWTON_ITERATIONS, NONFINITE, OK, REJECTED, STEP_UNDERFLOW, STEPS,
+                      TANGENTS,
                       accept_step, clip_step, error_norm, out_of_steps, running, step_factor,
                       velocity_floor)
 
@@ -65,10 +66,11 @@ def shift_solve(lu, mu, mt, cq, nc, rq, rv, xq, xv, tmp):
 
 
 @njit(cache=True)
-def radau_run(c_tab, t_mat, t_inv, mu_r, mu_c, e_err, sd, state, samples, limits, ctrl,
-              t_stop, newton_max, newton_tol, newton_divergence, err_v):
-    """Adaptive Radau IIA (order 5) with simplified Newton on the analytic tangent (one per
-    accepted step: a rejected step is retried with its tangent).
+def radau_run(c_tab, t_mat, t_inv, mu_r, mu_c, e_err, d_end, sd, state, samples, limits, ctrl,
+              t_stop, newton_max, newton_tol, newton_divergence, err_v, adaptive):
+    """Adaptive (or, with ``adaptive=False``, fixed-step: ``limits.h_max``, halved after a
+    Newton failure and doubled back) Radau IIA (order 5) with simplified Newton on the
+    analytic tangent (one per accepted step: a rejected step is retried with its tangent).
 
     The collocation system is decoupled by ``T`` into one real and one complex banded system
     per iteration (Hairer & Wanner IV.8), each reduced to the size of ``q`` with the
@@ -95,9 +97,21 @@ def radau_run(c_tab, t_mat, t_inv, mu_r, mu_c, e_err, sd, state, samples, limits
     the velocity scales floored at the round-off the velocity increments cannot get under
     (:func:`._common.velocity_floor`); ``newton_tol`` is Hairer's FNEWT, at least ``10 uround / rtol``.
 
-    ``state.memory`` (``2 + 6 n`` numbers: the last step size, the cap and the last
-    collocation polynomial) carries that state from one call to the next, so that splitting a
-    run into chunks does not change it; zeros mean a fresh start.
+    The dense output (:func:`._common.hermite_output`) takes at each end of a step the
+    acceleration of the collocation polynomial, ``G_3 = d^T Zv / h`` (``d`` the last row of
+    ``A^-1``; ``state.acc`` holds it), not the equations' ``f(q1, v1)``, which the error
+    estimate takes: a position error ``dq`` of a stiff axial component, within Newton's
+    tolerance, shows in ``f`` as ``K dq / m`` (axial modes ~1e4 times stiffer than bending) and
+    in the interpolated velocities at the samples as ``~h K dq / m``, which the loads that
+    weigh the velocities with the stiffness magnify again. On Model 1 with Rayleigh damping
+    (ratio 0.02, 6 s, default tolerances) the dissipated energy from the samples was 0.0613 J
+    against 0.0272 J converged (rtol 1e-8), the same with ten times more samples; with ``G_3``
+    it is 0.02724 J at the same 1672 steps.
+
+    ``state.memory`` (``2 + 7 n`` numbers: the last step size, the cap, the last collocation
+    polynomial and the equations' acceleration at the step's start) carries that state from
+    one call to the next, so that splitting a run into chunks does not change it; zeros mean a
+    fresh start.
     """
     q, v, acc, stats, mem = state.q, state.v, state.acc, state.stats, state.memory
     clock = state.clock
@@ -129,11 +143,15 @@ def radau_run(c_tab, t_mat, t_inv, mu_r, mu_c, e_err, sd, state, samples, limits
     q1 = np.empty(n)
     v1 = np.empty(n)
     a1 = np.empty(n)
+    g1 = np.empty(n)
     sc_q = np.empty(n)
     sc_v = np.empty(n)
     # previous step's collocation points (for the starting values)
     pq = mem[2 : 2 + 3 * n].reshape((3, n))  # views: updates persist in mem
     pv = mem[2 + 3 * n : 2 + 6 * n].reshape((3, n))
+    f0 = mem[2 + 6 * n : 2 + 7 * n]  # the equations' acceleration at the step's start
+    if stats[STEPS] == 0:
+        f0[:] = acc  # a fresh run starts from the equations' acceleration
     h_prev = mem[0]
     h_cap = mem[1] if mem[1] > 0.0 else h_max  # largest step Newton is expected to converge at
     h = state.clock[1]
@@ -254,15 +272,18 @@ def radau_run(c_tab, t_mat, t_inv, mu_r, mu_c, e_err, sd, state, samples, limits
             q1[m] = q[m] + zq[2, m]
             v1[m] = v[m] + zv[2, m]
         # embedded error estimate, filtered: (mu_r/h I - J)^-1 (f0 + Z^T e / h)
-        for m in range(n):
+        for m in range(n if adaptive else 0):
             rq[m] = v[m] + (e_err[0] * zq[0, m] + e_err[1] * zq[1, m] + e_err[2] * zq[2, m]) / h
-            rv[m] = acc[m] + (e_err[0] * zv[0, m] + e_err[1] * zv[1, m] + e_err[2] * zv[2, m]) / h
-        shift_solve(lu_r, mur, mt, cq, nc, rq, rv, xq, xv, tmp)
-        if not err_v:
-            xv[:] = 0.0
-        err = error_norm(xq, xv, q, v, q1, v1, rtol, atol)
-        if not np.isfinite(err):
-            err = 1e10
+            rv[m] = f0[m] + (e_err[0] * zv[0, m] + e_err[1] * zv[1, m] + e_err[2] * zv[2, m]) / h
+        if adaptive:
+            shift_solve(lu_r, mur, mt, cq, nc, rq, rv, xq, xv, tmp)
+            if not err_v:
+                xv[:] = 0.0
+            err = error_norm(xq, xv, q, v, q1, v1, rtol, atol)
+            if not np.isfinite(err):
+                err = 1e10
+        else:
+            err = 1.0
         if err > 1.0:
             stats[REJECTED] += 1
             h *= step_factor(ctrl, err)
@@ -271,10 +292,14 @@ def radau_run(c_tab, t_mat, t_inv, mu_r, mu_c, e_err, sd, state, samples, limits
             continue
         worst = acceleration(t + h, q1, v1, sd, a1)
         stats[FORCE_EVALUATIONS] += 1
-        status = accept_step(state, h, last, q1, v1, a1, worst, limits, samples)
+        # the dense output's end acceleration: the collocation polynomial's, d^T Zv / h
+        for m in range(n):
+            g1[m] = (d_end[0] * zv[0, m] + d_end[1] * zv[1, m] + d_end[2] * zv[2, m]) / h
+        status = accept_step(state, h, last, q1, v1, g1, worst, limits, samples)
         tangent_kept = False
         if status != OK:
             return status
+        f0[:] = a1
         # the collocation polynomial of this step relative to y_{n+1}, for the next start
         for m in range(n):
             pq[0, m] = -zq[2, m]
@@ -284,8 +309,11 @@ def radau_run(c_tab, t_mat, t_inv, mu_r, mu_c, e_err, sd, state, samples, limits
             pq[2, m] = zq[1, m] - zq[2, m]
             pv[2, m] = zv[1, m] - zv[2, m]
         h_prev = h
-        h = min(h * step_factor(ctrl, err), h_max, h_cap)
-        h_cap *= ctrl.cap_growth
+        if adaptive:
+            h = min(h * step_factor(ctrl, err), h_max, h_cap)
+            h_cap *= ctrl.cap_growth
+        else:  # back to the fixed step after a Newton failure
+            h = min(2.0 * h_try, h_max)
         if last:
             h = max(h, min(h_try, h_max))
     state.clock[1] = h

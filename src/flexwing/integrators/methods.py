@@ -154,6 +154,7 @@ class SDIRK(Integrator):
 class Radau(Integrator):
     """Adaptive Radau IIA of order 5 (stiffly accurate, L-stable), Newton on the tangent.
 
+    Fixed-step with ``dt`` (for order tests; the tolerances then set Newton's test only).
     Its cost keeps the order's rate down to rtol 1e-10 (steps ~ rtol^-1/4 from the error
     estimate of order 3; benchmarks/tolerance.py): Newton's test floors each velocity scale at
     the round-off of the stage velocities (:func:`._common.velocity_floor`).
@@ -168,21 +169,24 @@ class Radau(Integrator):
     newton_divergence = 2.0
 
     def __init__(self, rtol: float = 3e-4, atol: float = 3e-6, h_max: float = 0.02,
-                 newton_max: int = 7, error_on_velocity: bool = False):
+                 newton_max: int = 7, error_on_velocity: bool = False, dt: float | None = None):
         _check_positive(self.name, rtol=rtol, atol=atol, h_max=h_max)
+        if dt is not None:
+            _check_positive(self.name, dt=dt)
+        self.dt = dt
         self.rtol, self.atol, self.h_max = float(rtol), float(atol), float(h_max)
         self.newton_max = int(newton_max)
         self.newton_tol = max(10 * EPS / self.rtol, min(0.03, self.rtol**0.5))
         self.err_v = bool(error_on_velocity)
 
     def memory_size(self, n):
-        return 2 + 6 * n  # last step, Newton cap, last collocation polynomial
+        return 2 + 7 * n  # last step, Newton cap, last collocation polynomial, f at its end
 
     def initial_step(self, t_end):
-        return min(1e-4, self.h_max)
+        return self.dt if self.dt else min(1e-4, self.h_max)
 
     def tolerances(self):
-        return self.rtol, self.atol, self.h_max
+        return self.rtol, self.atol, self.dt or self.h_max
 
     def describe(self):
         return {"integrator": self.name, "rtol": self.rtol, "atol": self.atol,
@@ -190,6 +194,7 @@ class Radau(Integrator):
 
     def advance(self, system, state, samples, limits, t_stop):
         r = RADAU5
-        return radau_run(r.c, r.t, r.t_inv, r.mu_real, r.mu_complex, r.e, system.data, state,
+        return radau_run(r.c, r.t, r.t_inv, r.mu_real, r.mu_complex, r.e, r.d, system.data, state,
                          samples, limits, self.controller, t_stop, self.newton_max,
-                         self.newton_tol, self.newton_divergence, self.err_v)
+                         self.newton_tol, self.newton_divergence, self.err_v,
+                         self.dt is None)

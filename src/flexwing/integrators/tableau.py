@@ -201,7 +201,9 @@ class RadauIIA5:
     The Newton system is decoupled by ``T``, with ``T^-1 A^-1 T`` = diag(gamma, [[alpha,
     beta], [-beta, alpha]]): one real shift ``mu_real = gamma`` and one complex shift
     ``mu_complex = alpha - i beta``, both computed here from ``A``. ``e`` are the weights of
-    the embedded order-3 error estimate (Hairer & Wanner IV.8, Eq. 8.20).
+    the embedded order-3 error estimate (Hairer & Wanner IV.8, Eq. 8.20); ``d`` the last row
+    of ``A^-1``, the derivative of the collocation polynomial at the step's end (``Z = h A G``:
+    ``G_3 = d^T Z / h``).
     """
 
     a: np.ndarray
@@ -211,6 +213,7 @@ class RadauIIA5:
     mu_real: float
     mu_complex: complex
     e: np.ndarray
+    d: np.ndarray
 
     @classmethod
     def build(cls) -> "RadauIIA5":
@@ -235,7 +238,7 @@ class RadauIIA5:
         mu_r = float(lam[k_real].real)
         mu_c = complex(lam[k_cplx].real, -lam[k_cplx].imag)
         e = np.array([-13 - 7 * s6, -13 + 7 * s6, -1.0]) / 3.0
-        return cls(a, c, t, t_inv, mu_r, mu_c, e)
+        return cls(a, c, t, t_inv, mu_r, mu_c, e, np.linalg.inv(a)[2].copy())
 
 
 RADAU5 = RadauIIA5.build()
