@@ -29,7 +29,7 @@ import numpy as np
 import pytest
 
 from flexwing import Integrator, System, WingModel, flapping, integrate, modal_analysis
-from flexwing.integrators.tableau import DOPRI5, RK4, RK6, SDIRK4, order_conditions
+from flexwing.integrators.tableau import DOPRI5, RADAU5, RK4, RK6, SDIRK4, order_conditions
 
 TABLEAUX = [RK4, DOPRI5, RK6, SDIRK4]
 
@@ -195,6 +195,34 @@ def test_sdirk4_fixed_step_order(bending):
     e10, _ = bending.error("sdirk4", t_end, scale=10.0, dt=dts[-1])
     nonlinear_bound = abs(e10 - errors[-1]) / 99
     assert nonlinear_bound < 1e-2 * errors[-1], (nonlinear_bound, errors[-1])
+
+
+def test_radau5_fixed_step_order(bending):
+    """Radau IIA's order 5 measured at fixed steps (``dt``) on the bending mode.
+
+    The problem is linear and homogeneous, so the stage order (3) does not reduce the order
+    (that needs stiff forcing or a stiff nonlinearity): the error is that of the stability
+    function, the (2, 3) Pade approximant of exp, O(h^5) globally. Measured: 2.9e-3, 1.0e-4,
+    3.3e-6, 1.0e-7 for 5, 10, 20, 40 steps over 0.2 s (local slopes 4.83, 4.95, 4.98).
+    Newton's tolerance (rtol 1e-10) is far below these errors.
+    """
+    assert linear_order(RADAU5.a, RADAU5.a[2]) == 5  # b = the last row of A
+    t_end = 0.2
+    counts = np.array([5, 10, 20, 40])
+    dts = t_end / counts
+    errors = []
+    for n, dt in zip(counts, dts):
+        err, stats = bending.error("radau5", t_end, dt=dt, rtol=1e-10, atol=1e-14)
+        assert stats["rejected"] == 0 and n <= stats["steps"] <= n + 1
+        errors.append(err)
+    errors = np.array(errors)
+    assert np.all(np.diff(errors) < 0), errors
+    assert errors.min() > 1e-9  # above round-off (positions ~1 m, amplitude 1e-7 m)
+    assert fitted_order(dts, errors) == pytest.approx(5.0, abs=0.3), errors
+    assert fitted_order(dts[-2:], errors[-2:]) == pytest.approx(5.0, abs=0.15), errors
+    # the nonlinearity is negligible (see test_sdirk4_fixed_step_order)
+    e10, _ = bending.error("radau5", t_end, scale=10.0, dt=dts[-1], rtol=1e-10, atol=1e-14)
+    assert abs(e10 - errors[-1]) / 99 < 1e-2 * errors[-1]
 
 
 def test_sdirk4_adaptive_meets_tolerance(bending):
