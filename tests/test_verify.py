@@ -54,7 +54,10 @@ def test_verify_passes_model_1():
 
 
 def test_verify_flags_a_loose_tolerance():
-    data, _ = run_json("model-1", "--t-end", 0.4, "--set", "simulation.rtol=3e-2", "--verify")
+    # sdirk4 at rtol 3e-2: 1.1e-3 m off the reference, 6x the threshold (radau5, whose dense
+    # output is its collocation polynomial, stays within it there even at rtol 0.3)
+    data, _ = run_json("model-1", "--t-end", 0.4, "--set", "simulation.integrator=sdirk4",
+                       "--set", "simulation.rtol=3e-2", "--verify")
     assert data["verified"] is False and data["verify_diverged_at_s"] is None
     assert "not converged" in data["verify_message"]
 
