@@ -1,21 +1,21 @@
 #!/usr/bin/env python
 """Regression of the results between two source trees (the refactors' check).
 
-    PYTHONPATH=OLD/src python benchmarks/regression.py store before.npz [--rtol 1e-9]
-    python benchmarks/regression.py store after.npz [--rtol 1e-9]
+    PYTHONPATH=OLD/src python benchmarks/regression.py store before.npz [--rtol 1e-9] [--only G..]
+    python benchmarks/regression.py store after.npz [--rtol 1e-9] [--only G..]
     python benchmarks/regression.py compare before.npz after.npz
 
 ``store`` runs every preset in both formulations and both elastic models (Model 0 to 1 s),
 Model 1 for 0.3 s with every integrator in both formulations (rk6 and rk4 at dt 1e-5), and
 the designs of :data:`DESIGNS` on Model 1 (2 s: gravity, point masses, taper, a massive inner
 wing, a static start, both damping models, the air with DeLaurier's switch, attached and
-blended, controlled resonant flapping), and saves the tip x, y, the joint torque and the
-energy of each, with the run's scalar outputs (``flexwing run --json``); and the scalar
+blended, controlled resonant flapping) and the steady-state runs of :data:`STEADY`, and saves
+the tip x, y, the joint torque and the energy of each, with the run's scalar outputs (``flexwing run --json``); and the scalar
 outputs of ``flexwing statics`` and ``flexwing modes`` for the designs where they apply.
 ``--rtol`` sets ``simulation.rtol`` of the adaptive runs (``atol = rtol / 100``), e.g. 1e-9
 for a comparison that the integrator's error does not blur. ``compare`` prints the largest
 differences (tip in m, torque and energy relative to their peaks, scalars relative) and the
-worst of each kind.
+worst of each kind. ``--only`` stores some of the groups (:data:`GROUPS`).
 """
 
 from __future__ import annotations
@@ -23,7 +23,6 @@ from __future__ import annotations
 import contextlib
 import io
 import json
-import sys
 
 import numpy as np
 
@@ -48,6 +47,11 @@ DESIGNS = {
                                               "simulation.formulation=eliminated"],
     "crf": _RAYLEIGH + ["flapping.strategy=CRF", "flapping.frequency_ratio=1.0",
                         "flapping.target_tip_amplitude=0.3", "flapping.cycles=6"],
+}
+#: Steady-state runs (``flexwing sweep --steady-state``) of Model 1 designs (overrides).
+STEADY = {
+    "hf_rayleigh": _RAYLEIGH + ["flapping.strategy=HF", "flapping.frequency_ratio=0.8"],
+    "shf_air": _AIR + ["flapping.frequency_ratio=0.5"],
 }
 #: Designs whose statics (gravity, a tip force) and modes are compared too.
 STATIC_DESIGNS = ("gravity", "point_masses", "taper", "air_switch", "rayleigh")
@@ -80,17 +84,8 @@ def _tolerance(rtol):
     return [] if rtol is None else [f"simulation.rtol={rtol}", f"simulation.atol={rtol / 100}"]
 
 
-def store(path: str, rtol: float | None = None) -> None:
-    import flexwing as fw
-    from flexwing.cli import run_summary
-    from flexwing.results import as_dataset
-    try:
-        from flexwing.simulation import simulate_result
-    except ImportError:  # older trees
-        from flexwing.simulate import simulate_result
-
-    tight = _tolerance(rtol)
-    res = {}
+def _presets(fw, tight):
+    """Every preset in both formulations and both elastic models."""
     for p in fw.preset_names():
         for form in ("lagrange", "eliminated"):
             for el in ("paper", "exact"):
@@ -102,23 +97,74 @@ def store(path: str, rtol: float | None = None) -> None:
                 except fw.SimulationError as exc:
                     print(p, form, el, "failed:", exc)
                     continue
-                res[f"{p}__{form}__{el}"] = _series(ds)
+                yield f"{p}__{form}__{el}", _series(ds)
+
+
+def _integrators(fw, tight):
+    """Model 1 for 0.3 s with every integrator in both formulations (default tolerances)."""
     for integ in ("rk6", "rk4", "dopri5", "rk65", "sdirk4", "radau5"):
         for form in ("lagrange", "eliminated"):
             ov = [f"simulation.formulation={form}", f"simulation.integrator={integ}",
-                  "simulation.t_end=0.3"] + (["simulation.dt=1e-5"] if integ in ("rk6", "rk4") else [])
-            res[f"integ__{integ}__{form}"] = _series(fw.simulate("model-1", overrides=ov))
+                  "simulation.t_end=0.3"]
+            if integ in ("rk6", "rk4"):
+                ov.append("simulation.dt=1e-5")
+            yield f"integ__{integ}__{form}", _series(fw.simulate("model-1", overrides=ov))
+
+
+def _designs(fw, tight):
+    """The designs of :data:`DESIGNS` on Model 1 for 2 s: series and ``run --json`` scalars."""
+    from flexwing.cli import run_summary
+    from flexwing.results import as_dataset
+    try:
+        from flexwing.simulation import simulate_result
+    except ImportError:  # older trees
+        from flexwing.simulate import simulate_result
+
     for name, ov in DESIGNS.items():
-        config = fw.load_config("model-1", ["simulation.t_end=2"] + ov + tight)
-        result = simulate_result(config)
-        res[f"design__{name}"] = _series(as_dataset(result))
-        res[f"design__{name}__scalars"] = _scalars(run_summary(result))
+        result = simulate_result(fw.load_config("model-1", ["simulation.t_end=2"] + ov + tight))
+        yield f"design__{name}", _series(as_dataset(result))
+        yield f"design__{name}__scalars", _scalars(run_summary(result))
+
+
+def _statics(fw, tight):
+    """``flexwing statics`` and ``flexwing modes`` of :data:`STATIC_DESIGNS`."""
     for name in STATIC_DESIGNS:
         sets = [a for o in DESIGNS[name] for a in ("--set", o)]
-        res[f"statics__{name}"] = _scalars(_cli_json(
+        yield f"statics__{name}", _scalars(_cli_json(
             ["statics", "model-1", "--tip-force", "0,-2", "--set", "gravity.acceleration=9.81"]
             + sets))
-        res[f"modes__{name}"] = _scalars(_cli_json(["modes", "model-1"] + sets))
+        yield f"modes__{name}", _scalars(_cli_json(["modes", "model-1"] + sets))
+
+
+def _steady(fw, tight):
+    """The steady-state runs of :data:`STEADY`: the steady window and the per-cycle
+    amplitudes."""
+    try:
+        from flexwing.simulation import prepare
+    except ImportError:  # older trees
+        from flexwing.simulate import prepare
+    from flexwing.steady import SteadyState, run_steady
+
+    for name, ov in STEADY.items():
+        point = run_steady(prepare(fw.load_config("model-1", ov + tight)),
+                           SteadyState(tolerance=1e-3, cycles=3, max_cycles=12))
+        yield f"steady__{name}", _series(point.ds)
+        yield f"steady__{name}__scalars", np.array(
+            [point.amplitude, float(point.cycles), point.t_end, *point.amplitudes])
+
+
+#: The groups of runs that ``store`` saves, by name (``--only``).
+GROUPS = {"presets": _presets, "integrators": _integrators, "designs": _designs,
+          "statics": _statics, "steady": _steady}
+
+
+def store(path: str, rtol: float | None = None, only: list[str] | None = None) -> None:
+    import flexwing as fw
+
+    tight = _tolerance(rtol)
+    res = {}
+    for group in only or GROUPS:
+        res.update(GROUPS[group](fw, tight))
     np.savez(path, **res)
 
 
@@ -152,11 +198,20 @@ def compare(before: str, after: str) -> None:
 
 
 if __name__ == "__main__":
-    if len(sys.argv) in (3, 5) and sys.argv[1] == "store":
-        if len(sys.argv) == 5 and sys.argv[3] != "--rtol":
-            sys.exit(__doc__)
-        store(sys.argv[2], float(sys.argv[4]) if len(sys.argv) == 5 else None)
-    elif len(sys.argv) == 4 and sys.argv[1] == "compare":
-        compare(sys.argv[2], sys.argv[3])
+    import argparse
+
+    cli = argparse.ArgumentParser(description=__doc__.split("\n")[1],
+                                  formatter_class=argparse.RawDescriptionHelpFormatter)
+    sub = cli.add_subparsers(dest="command", required=True)
+    st = sub.add_parser("store", help="run the regression cases and save them")
+    st.add_argument("path")
+    st.add_argument("--rtol", type=float, help="simulation.rtol of the adaptive runs")
+    st.add_argument("--only", nargs="+", choices=list(GROUPS), help="these groups only")
+    cmp = sub.add_parser("compare", help="the largest differences of two stores")
+    cmp.add_argument("before")
+    cmp.add_argument("after")
+    args = cli.parse_args()
+    if args.command == "store":
+        store(args.path, args.rtol, args.only)
     else:
-        sys.exit(__doc__)
+        compare(args.before, args.after)

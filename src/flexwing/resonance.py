@@ -66,11 +66,11 @@ from .config import Config, ConfigError, load_config
 from .equations import System
 from .flapping import Tabulated
 from .forces.damping import frame_velocity
-from .integrators import SimulationError
-from .integrators._common import STATS_FIELDS, STATUS_TEXT, Samples
-from .integrators.base import UNLIMITED, new_samples, trajectory
+from .integrators import Run
+from .integrators._common import Samples
 from .modal import damped_modes, damping_matrix, modal_analysis, stiffness_matrix
 from .results import build_dataset
+from .simulation import run_attributes
 from .servo import ResonantServo
 from .validation import MAX_SAMPLES
 
@@ -232,6 +232,66 @@ def _run_length(config: Config, cycles, t_end):
     return None, float(t_end)
 
 
+class ServoLoop:
+    """The CRF servo's decisions at each cycle's end (see the module docstring): the schedule
+    of amplitudes and frequencies, the envelope model's measured input gain and the measured
+    rows of each cycle ``(start, end, amplitude_deg, frequency_hz, tip_amplitude,
+    phase_lag_deg)``. ``gain`` is the input gain's first estimate and ``a_env`` the envelope's
+    factor per cycle at the start's angular frequency ``w0``; ``[lo, hi]`` is the range that
+    phase tracking may use."""
+
+    def __init__(self, servo: ResonantServo, zeta: float, f1: float, gain: float,
+                 a_env: float, w0: float, lo: float, hi: float):
+        self.servo, self.zeta, self.f1, self.gain = servo, zeta, f1, gain
+        self.lo, self.hi = lo, hi
+        self.change = math.radians(servo.change_deg)
+        self.a_max = math.radians(servo.max_amplitude_deg)
+        target = servo.target_tip_amplitude
+        hold = (1 - a_env) * target / gain
+        first = hold + servo.deadbeat * (2 * target / gain - hold)  # from rest
+        self.schedule = Schedule(min(first, self.change, self.a_max), w0)
+        self.rows: list[tuple] = []
+        self.h_prev = 0.0
+
+    def at_cycle_end(self, k: int, ts: np.ndarray, x: np.ndarray, y: np.ndarray
+                     ) -> tuple[float, float]:
+        """Measure cycle ``k`` from its tip samples ``(ts, x, y)`` and decide the next
+        cycle's ``(amplitude, omega)``."""
+        servo, schedule, zeta = self.servo, self.schedule, self.zeta
+        t0, t1 = schedule.starts[k], schedule.starts[k + 1]
+        th, ph = schedule.theta_phase(ts)
+        h = 0.5 * (_extremum(ts, y, int(np.argmax(y))) - _extremum(ts, y, int(np.argmin(y))))
+        d = -np.sin(th) * x + np.cos(th) * y
+        body = slice(0, -1) if ts.size > 2 else slice(None)
+        c1 = float(np.sum(d[body] * np.sin(ph[body])))
+        c2 = float(np.sum(d[body] * np.cos(ph[body])))
+        lag = math.atan2(-c2, c1) % (2 * math.pi)
+        w_cycle = 2 * math.pi / (t1 - t0)
+        # amplitude: envelope model h_k = a h_{k-1} + b mean(A)_k
+        a_k = schedule.amps[k]
+        mean_a = 0.5 * ((schedule.amps[k - 1] if k > 0 else 0.0) + a_k)
+        a_env = math.exp(-2 * math.pi * zeta * (2 * math.pi * self.f1) / w_cycle)
+        if mean_a > 0 and k > 0:  # the first cycle starts from rest: not an envelope yet
+            b_k = (h - a_env * self.h_prev) / mean_a
+            self.gain = 0.5 * (self.gain + min(max(b_k, 0.5 * self.gain), 2.0 * self.gain))
+        target = servo.target_tip_amplitude
+        hold = (1 - a_env) * target / self.gain
+        dead = 2 * (target - a_env * h) / self.gain - a_k
+        new_a = hold + servo.deadbeat * (dead - hold)
+        new_a = min(max(new_a, 0.0, a_k - self.change), self.a_max, a_k + self.change)
+        # frequency: hold the deflection's lag at 90 degrees
+        new_w = schedule.omegas[k]
+        if servo.frequency_tracking == "phase" and k > 0:
+            lag_err = math.pi / 2 - (lag if lag < 1.5 * math.pi else lag - 2 * math.pi)
+            rel = max(-servo.max_frequency_change,
+                      min(servo.max_frequency_change, servo.phase_gain * zeta * lag_err))
+            new_w = min(max(new_w * (1 + rel), self.lo), self.hi)
+        self.rows.append((t0, t1, math.degrees(a_k), w_cycle / (2 * math.pi), h,
+                          math.degrees(lag)))
+        self.h_prev = h
+        return new_a, new_w
+
+
 def controlled_resonance(config: Config | str | Path, servo: ResonantServo | None = None,
                          cycles: int | None = None, *,
                          overrides: list[str] | dict | None = None,
@@ -293,89 +353,37 @@ def controlled_resonance(config: Config | str | Path, servo: ResonantServo | Non
                           f"of {1 / f0:.4g} s: give a longer t_end or flapping.cycles")
     t_max = (cycles + 2) * 2 * math.pi / lo if t_stop is None else t_stop + 2 * 2 * math.pi / lo
     step = 1.0 / (f0 * knots_per_cycle)
-    grid = np.arange(int(math.ceil(t_max / step)) + 1) * step
-    change = math.radians(servo.change_deg)
-    a_max = math.radians(servo.max_amplitude_deg)
-    target = servo.target_tip_amplitude
     # the envelope model's input gain, first from the linear response (then measured)
     a_env = math.exp(-2 * math.pi * zeta * f1 / f0)
-    b_hat = (1 - a_env) * abs(linear_tip_response(wing, damping, [f0])[0])
-    hold = (1 - a_env) * target / b_hat
-    first = hold + servo.deadbeat * (2 * target / b_hat - hold)  # from rest
-    schedule = Schedule(min(first, change, a_max), w0)
-
-    def table():
-        return Tabulated(0.0, step, schedule.theta_phase(grid)[0]).table()[0]
-
-    program = Tabulated(0.0, step, schedule.theta_phase(grid)[0])
+    gain = (1 - a_env) * abs(linear_tip_response(wing, damping, [f0])[0])
+    loop = ServoLoop(servo, zeta, f1, gain, a_env, w0, lo, hi)
+    grid = np.arange(int(math.ceil(t_max / step)) + 1) * step
+    program = Tabulated(0.0, step, loop.schedule.theta_phase(grid)[0])
     system = System(wing, program, s.formulation, s.baumgarte_alpha, s.baumgarte_beta,
                     config.gravity_field(), damping)
-    factors = system.data.joint.factors
     integ = config.integrator()
-    q, v = system.initial_state(0.0)
-    acc = system.acceleration(0.0, q, v)
-    state = integ.start(q, v, acc, 0.0, t_max)
+    run = Run(system, integ, t_max, strain_limit=s.strain_limit, max_steps=s.max_steps,
+              name="the controlled run")
     dt_out = s.output_interval if samples_per_cycle is None else 1.0 / (f0 * samples_per_cycle)
     if t_max / dt_out > MAX_SAMPLES:
         raise ConfigError(f"simulation.output_interval = {dt_out:g}: "
                           f"{t_max / dt_out:.3g} samples, more than {MAX_SAMPLES:.0e}; choose a "
                           "larger one")
     t_out = np.arange(int(math.floor(t_max / dt_out)) + 1) * dt_out
-    samples = new_samples(system, t_out, q.size)  # no acceleration rows: CRF has no air
-    samples.q[0], samples.v[0] = q, v
-    samples.count[0] = 1
-    integ.advance(system, state, samples, integ.limits(t_max, s.strain_limit, UNLIMITED), 0.0)
+    samples = run.samples(t_out)  # no acceleration rows: CRF has no air
     fam = wing.family
     off = 0 if system.lagrange else fam.node_size  # the integrated coordinates' offset
     n = wing.mesh.coordinates
-    ix, iy = fam.tip("x", n) - off, fam.tip("y", n) - off
-    h_prev = 0.0
-    rows = []
-    wall = 0.0
+    tip = (fam.tip("x", n) - off, fam.tip("y", n) - off)
+    factors = system.data.joint.factors
     nominal_end = t_stop if t_stop is not None else cycles / f0
+    schedule = loop.schedule
     for k in range(cycles if cycles is not None else 1 << 62):
         t0, t1 = schedule.starts[k], schedule.starts[k + 1]
-        limits = integ.limits(t1, s.strain_limit, s.max_steps or UNLIMITED)
-        w_clock = time.perf_counter()
-        status = integ.advance(system, state, samples, limits, t1)
-        wall += time.perf_counter() - w_clock
-        if status != 0:
-            t_fail = float(state.clock[0])
-            raise SimulationError(f"the controlled run stopped at t = {t_fail:.6g} s (cycle "
-                                  f"{k}): {STATUS_TEXT[status]}", t_fail, STATUS_TEXT[status])
-        # measure cycle k
+        run.advance(samples, t1, end=t1, where=f" (cycle {k})")  # a hard end at the cycle's
         sel = np.flatnonzero((t_out >= t0 - 1e-12) & (t_out <= t1 + 1e-12))
-        ts = t_out[sel]
-        y = samples.q[sel, iy]
-        x = samples.q[sel, ix]
-        th, ph = schedule.theta_phase(ts)
-        h = 0.5 * (_extremum(ts, y, int(np.argmax(y))) - _extremum(ts, y, int(np.argmin(y))))
-        d = -np.sin(th) * x + np.cos(th) * y
-        body = slice(0, -1) if ts.size > 2 else slice(None)
-        c1 = float(np.sum(d[body] * np.sin(ph[body])))
-        c2 = float(np.sum(d[body] * np.cos(ph[body])))
-        lag = math.atan2(-c2, c1) % (2 * math.pi)
-        w_cycle = 2 * math.pi / (t1 - t0)
-        # amplitude: envelope model h_k = a h_{k-1} + b mean(A)_k
-        a_k = schedule.amps[k]
-        mean_a = 0.5 * ((schedule.amps[k - 1] if k > 0 else 0.0) + a_k)
-        a_env = math.exp(-2 * math.pi * zeta * (2 * math.pi * f1) / w_cycle)
-        if mean_a > 0 and k > 0:  # the first cycle starts from rest: not an envelope yet
-            b_k = (h - a_env * h_prev) / mean_a
-            b_hat = 0.5 * (b_hat + min(max(b_k, 0.5 * b_hat), 2.0 * b_hat))
-        hold = (1 - a_env) * target / b_hat
-        dead = 2 * (target - a_env * h) / b_hat - a_k
-        new_a = hold + servo.deadbeat * (dead - hold)
-        new_a = min(max(new_a, 0.0, a_k - change), a_max, a_k + change)
-        # frequency: hold the deflection's lag at 90 degrees
-        new_w = schedule.omegas[k]
-        if tracking and k > 0:
-            lag_err = math.pi / 2 - (lag if lag < 1.5 * math.pi else lag - 2 * math.pi)
-            rel = max(-servo.max_frequency_change,
-                      min(servo.max_frequency_change, servo.phase_gain * zeta * lag_err))
-            new_w = min(max(new_w * (1 + rel), lo), hi)
-        rows.append((t0, t1, math.degrees(a_k), w_cycle / (2 * math.pi), h, math.degrees(lag)))
-        h_prev = h
+        new_a, new_w = loop.at_cycle_end(k, t_out[sel], samples.q[sel, tip[0]],
+                                         samples.q[sel, tip[1]])
         if progress is not None:
             progress(t1, max(nominal_end, t1))
         if cycles is not None:
@@ -386,44 +394,29 @@ def controlled_resonance(config: Config | str | Path, servo: ResonantServo | Non
         if not more:
             break
         schedule.push(new_a, new_w)
-        factors[:] = table()  # the future only: this cycle has been integrated
+        # the future only: this cycle has been integrated
+        factors[:] = Tabulated(0.0, step, schedule.theta_phase(grid)[0]).table()[0]
+    rows = loop.rows
     n_cycles = len(rows)
     t_end = schedule.starts[n_cycles]
     keep = int(np.searchsorted(t_out, t_end * (1 + 1e-12), side="right"))
-    count = int(samples.count[0])
-    if count < keep:  # the last sample on t_end
-        samples.q[count:keep], samples.v[count:keep] = state.q, state.v
+    run.finish(samples, keep)  # the last sample on t_end
     cut = Samples(t_out[:keep], samples.q[:keep], samples.v[:keep], samples.a[:keep],
                   samples.count)
-    traj = trajectory(system, cut, dict(zip(STATS_FIELDS, map(int, state.stats))), wall)
-    attrs = {
-        "title": f"flexwing controlled resonant flapping of {config.name}",
-        "model": config.name,
-        "description": config.description,
-        "strategy": "CRF",
-        "config_toml": config.to_toml(),
-        "flexwing_version": __version__,
-        "f1_hz": f1,
-        "f2_hz": float(modes.bending(2)[-1]),
-        "initial_state": s.initial_state,
-        "gravity": float(system.gravity.acceleration),
-        "flapping_frequency_hz": rows[-1][3],  # the last cycle's
-        "flapping_amplitude_rad": math.radians(rows[-1][2]),
-        "ramp_end": t1 if n_cycles == 1 else schedule.starts[1],  # the first cycle starts at 0
-        "flapping_stops": 1e300,
-        "inner_length": wing.inner_length,
-        "outer_length": wing.outer_length,
-        "formulation": s.formulation,
-        "elastic": s.elastic,
-        "t_end": t_end,
-        "cycles": n_cycles,
-        "wall_seconds": wall,
-        **damping.attrs(),
+    traj = run.trajectory(cut)
+    attrs = run_attributes(
+        config, system, modes, integ, traj,
+        title=f"flexwing controlled resonant flapping of {config.name}",
+        strategy="CRF",
+        flapping_frequency_hz=rows[-1][3],  # the last cycle's
+        flapping_amplitude_rad=math.radians(rows[-1][2]),
+        ramp_end=t1 if n_cycles == 1 else schedule.starts[1],  # the first cycle starts at 0
+        flapping_stops=1e300,
+        t_end=t_end,
+        cycles=n_cycles,
         **{f"servo_{k}": (v if v is not None else "") for k, v in asdict(servo).items()},
-        "servo_envelope_damping_ratio": zeta,
-        **{f"integrator_{k}": v for k, v in integ.describe().items()},
-        **{f"stats_{k}": v for k, v in traj.stats.items()},
-    }
+        servo_envelope_damping_ratio=zeta,
+    )
     ds = build_dataset(system, traj, attrs=attrs)
     ds = _with_cycles(ds, np.array(rows), time.perf_counter() - t_start)
     ds.attrs["warnings"] = ""

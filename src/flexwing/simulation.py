@@ -106,7 +106,6 @@ def simulate_result(
     if prepared is None or prepared.config != config:
         prepared = prepare(config)
     system, t_end = prepared.system, prepared.t_end
-    f1 = prepared.f1
     integrator = config.integrator()
     report = None if progress is None else (lambda t: progress(t, t_end))
     shape = prepared.initial_shape
@@ -121,32 +120,44 @@ def simulate_result(
         chunks=50 if progress is not None else 1,
         initial=None if shape is None else (shape, np.zeros_like(shape)),
     )
+    attrs = run_attributes(config, system, prepared.modes, integrator, traj, t_end=t_end,
+                           total_seconds=time.perf_counter() - t_start)
+    ds = build_result(system, traj, attrs=attrs)
+    # what the run can tell about itself, one sentence a line ("" if nothing)
+    ds.attrs["warnings"] = "\n".join(run_warnings(ds, config))
+    return ds
+
+
+def run_attributes(config: Config, system: System, modes: Modes, integrator, traj,
+                   **values) -> dict:
+    """The result's attributes of a run of ``config`` (its ``system``, the wing's ``modes``,
+    the ``integrator`` and the trajectory ``traj``): the configuration, the wing, the flapping
+    program, the damping, the integrator's settings and statistics. ``values`` add or replace
+    attributes (``t_end`` is required)."""
+    program = system.program
     attrs = {
         "title": f"flexwing simulation of {config.name}",
         "model": config.name,
         "description": config.description,
         "config_toml": config.to_toml(),
         "flexwing_version": __version__,
-        "f1_hz": f1,
-        "f2_hz": float(prepared.modes.bending(2)[-1]),
+        "f1_hz": float(modes.bending(1)[0]),
+        "f2_hz": float(modes.bending(2)[-1]),
         "initial_state": config.simulation.initial_state,
         "gravity": float(system.gravity.acceleration),
-        "flapping_frequency_hz": system.program.max_frequency,
+        "flapping_frequency_hz": program.max_frequency,
         "flapping_amplitude_rad": config.flapping_amplitude(),
-        "ramp_end": system.program.ramp_end(),
-        "flapping_stops": min(system.program.active_until(), 1e300),
+        "ramp_end": program.ramp_end(),
+        "flapping_stops": min(program.active_until(), 1e300),
         "inner_length": system.wing.inner_length,
         "outer_length": system.wing.outer_length,
         "formulation": config.simulation.formulation,
         "elastic": config.simulation.elastic,
         **system.damping.attrs(),
-        "t_end": t_end,
+        "t_end": values.pop("t_end"),
         "wall_seconds": traj.wall_seconds,
-        "total_seconds": time.perf_counter() - t_start,
-        **{f"integrator_{k}": v for k, v in integrator.describe().items()},
-        **{f"stats_{k}": v for k, v in traj.stats.items()},
     }
-    ds = build_result(system, traj, attrs=attrs)
-    # what the run can tell about itself, one sentence a line ("" if nothing)
-    ds.attrs["warnings"] = "\n".join(run_warnings(ds, config))
-    return ds
+    attrs.update(values)
+    attrs.update({f"integrator_{k}": v for k, v in integrator.describe().items()})
+    attrs.update({f"stats_{k}": v for k, v in traj.stats.items()})
+    return attrs

@@ -12,7 +12,6 @@ spread of the amplitudes are within the tolerance. A sweep of such points stores
 from __future__ import annotations
 
 import math
-import time
 from dataclasses import dataclass
 from typing import Any
 
@@ -126,11 +125,11 @@ def run_steady(prepared, steady: SteadyState, samples_per_cycle: int = 64) -> St
     ends on a sample; the steps run on through the cycles' ends (the run is the one a single
     integration would give). Raises :class:`flexwing.SimulationError` if the run diverges.
     """
-    from .integrators import SimulationError
-    from .integrators._common import OK as RUN_OK
-    from .integrators._common import STATS_FIELDS, STATUS_TEXT, Samples
-    from .integrators.base import UNLIMITED, new_samples, trajectory
+    from .integrators import Run
+    from .integrators._common import Samples
+    from .integrators.run import new_samples
     from .results import build_dataset
+    from .simulation import run_attributes
 
     cfg, system = prepared.config, prepared.system
     fp, s = cfg.flapping, cfg.simulation
@@ -141,33 +140,14 @@ def run_steady(prepared, steady: SteadyState, samples_per_cycle: int = 64) -> St
     t0 = max(fp.ramp_end, 0.0) if fp.strategy == "SHF" else 0.0
     per = max(int(samples_per_cycle), int(math.ceil(period / s.output_interval - 1e-9)))
     integ = cfg.integrator()
-    if prepared.initial_shape is None:
-        q, v = system.initial_state(0.0)
-    else:
-        e0 = np.array(prepared.initial_shape, dtype=float)
-        ed0 = np.zeros_like(e0)
-        root = system.wing.family.root
-        e0[root], ed0[root] = system.joint_state(0.0)
-        q, v = system.reduce(e0, ed0)
     t_max = t0 + steady.max_cycles * period
-    state = integ.start(q, v, system.acceleration(0.0, q, v), 0.0, t_max)
+    run = Run(system, integ, t_max, shape=prepared.initial_shape, strain_limit=s.strain_limit,
+              max_steps=s.max_steps)
+    state = run.state
+    q = state.q
     fam = system.wing.family
     off = 0 if system.lagrange else fam.node_size  # the integrated coordinates' offset
     iy = fam.tip("y", system.wing.mesh.coordinates) - off  # the tip's height in q
-    max_steps = s.max_steps or UNLIMITED
-    wall = 0.0
-
-    limits = integ.limits(t_max, s.strain_limit, max_steps)
-
-    def advance(t_stop: float, samples) -> None:
-        nonlocal wall
-        clock = time.perf_counter()
-        status = integ.advance(system, state, samples, limits, t_stop)
-        wall += time.perf_counter() - clock
-        if status != RUN_OK:
-            t_fail = float(state.clock[0])
-            raise SimulationError(f"the simulation stopped at t = {t_fail:.6g} s: "
-                                  f"{STATUS_TEXT[status]}", t_fail, STATUS_TEXT[status])
 
     # One sample grid, t0 + j period / per, filled by the integrator's dense output into a
     # buffer of a few cycles that rolls on (steps are never shortened at a cycle's end: a
@@ -201,7 +181,7 @@ def run_steady(prepared, steady: SteadyState, samples_per_cycle: int = 64) -> St
     while k < steady.max_cycles and not done:
         if j_buf + room - (k * per) < 3 * per or not buf.t.size:
             roll(k * per)
-        advance(t0 + (k + 1) * period, buf)  # a soft stop: past the cycle's end
+        run.advance(buf, t0 + (k + 1) * period)  # a soft stop: past the cycle's end
         filled = j_buf + int(buf.count[0])
         j_max = steady.max_cycles * per  # the sample on t_max
         if filled == j_max and state.clock[0] >= t_max * (1 - 1e-12):
@@ -234,13 +214,10 @@ def run_steady(prepared, steady: SteadyState, samples_per_cycle: int = 64) -> St
     ts, qs, vs, accs = (np.concatenate([window[0][i]] + [c[i][1:] for c in window[1:]])
                         for i in range(4))
     joined = Samples(ts, qs, vs, accs, np.array([ts.size], dtype=np.int64))
-    traj = trajectory(system, joined, dict(zip(STATS_FIELDS, map(int, state.stats))), wall)
-    attrs = {
-        "model": cfg.name, "f1_hz": prepared.f1, "flapping_frequency_hz": 1.0 / period,
-        "flapping_amplitude_rad": cfg.flapping_amplitude(), "ramp_end": float(ts[0]),
-        "flapping_stops": 1e300, "inner_length": system.wing.inner_length,
-        "outer_length": system.wing.outer_length, "t_end": t_end,
-    }
+    traj = run.trajectory(joined)
+    attrs = run_attributes(cfg, system, prepared.modes, integ, traj,
+                           flapping_frequency_hz=1.0 / period, ramp_end=float(ts[0]),
+                           flapping_stops=1e300, t_end=t_end)
     ds = build_dataset(system, traj, attrs=attrs)
     amplitude = half_peak_to_peak(qs[:, iy])
     return SteadyRun(ds, np.array(amplitudes), amplitude, done,

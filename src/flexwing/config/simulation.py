@@ -10,7 +10,7 @@ from ..constraints import DEFAULT_ALPHA, DEFAULT_BETA
 from ..equations import Formulation, System
 from ..integrators import DEFAULT as DEFAULT_INTEGRATOR
 from ..integrators import Integrator, integrate
-from ..integrators.base import UNLIMITED
+from ..integrators.run import UNLIMITED
 from ..validation import MAX_SAMPLES
 from ..wing import ElasticModel, WingModel
 from .fields import Count, NonNegFloat, PositiveFloat, _Section, default_of

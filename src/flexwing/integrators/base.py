@@ -1,25 +1,22 @@
-"""The integrator contract and the driver :func:`integrate`.
+"""The integrator contract.
 
 An :class:`Integrator` holds settings only. A run's state (:data:`._common.StepState`) is
 created by :meth:`Integrator.start` and passed to each :meth:`Integrator.advance`, which
-calls the method's compiled step loop; :func:`integrate` drives it in chunks (for progress
-reports) and returns a :class:`Trajectory` in the full nodal coordinates of the wing, the same
-for both formulations.
+calls the method's compiled step loop; the run driver (:mod:`.run`) makes the calls and
+returns a :class:`Trajectory` in the full nodal coordinates of the wing, the same for both
+formulations.
 """
 
 from __future__ import annotations
 
-import math
-import time
 from dataclasses import dataclass
-from typing import Callable, ClassVar
+from typing import ClassVar
 
 import numpy as np
 
-from ..equations import expand_samples
-from ..validation import MAX_SAMPLES, finite_number
-from ._common import (MAX_STEPS, NEWTON_FAILURE, NONFINITE, OK, STATS_FIELDS, STATUS_TEXT,
-                      STEP_UNDERFLOW, STRAIN_LIMIT, Controller, Limits, Samples, StepState)
+from ..validation import finite_number
+from ._common import (MAX_STEPS, NEWTON_FAILURE, NONFINITE, STATS_FIELDS, STEP_UNDERFLOW,
+                      STRAIN_LIMIT, Controller, Limits, Samples, StepState)
 
 
 class SimulationError(RuntimeError):
@@ -121,106 +118,8 @@ class Integrator:
         raise NotImplementedError
 
 
-#: No limit on the number of steps.
-UNLIMITED = 2**62
-
-
-def integrate(
-    system,
-    integrator: Integrator,
-    t_end: float,
-    output_interval: float,
-    *,
-    strain_limit: float = 0.05,
-    max_steps: int | None = None,
-    progress: Callable[[float], None] | None = None,
-    chunks: int = 1,
-    initial: tuple[np.ndarray, np.ndarray] | None = None,
-) -> Trajectory:
-    """Integrate ``system`` from its initial state to ``t_end``, sampling every interval.
-
-    ``chunks`` splits the run into that many calls of the compiled loop (progress is reported
-    after each). ``initial = (e0, e_dot0)`` (full coordinates; node A is put on the joint)
-    replaces the system's initial state, the straight wing at rest. ``max_steps`` bounds the
-    step attempts (accepted and rejected). Raises :class:`SimulationError` with the time and
-    reason if the run stops.
-    """
-    _check_positive("simulation", t_end=t_end, output_interval=output_interval)
-    if max_steps is not None and (isinstance(max_steps, bool) or not isinstance(max_steps, int)
-                                  or max_steps < 1):
-        raise ValueError(f"simulation.max_steps = {max_steps!r}: must be an integer >= 1")
-    if t_end / output_interval > MAX_SAMPLES:
-        raise ValueError(
-            f"simulation.output_interval = {output_interval}: {t_end / output_interval:.3g} "
-            f"samples requested, more than {MAX_SAMPLES:.0e}; choose a larger interval"
-        )
-    n_out = int(math.floor(t_end / output_interval + 1e-9)) + 1
-    t_out = np.arange(n_out) * output_interval
-    if t_out[-1] < t_end * (1 - 1e-12):
-        t_out = np.append(t_out, t_end)
-    if initial is None:
-        q, v = system.initial_state(0.0)
-    else:
-        e0, ed0 = (np.array(x, dtype=float) for x in initial)
-        n = system.wing.mesh.coordinates
-        if e0.shape != (n,) or ed0.shape != (n,):
-            raise ValueError(f"initial state must have {n} coordinates each")
-        root = system.wing.family.root
-        e0[root], ed0[root] = system.joint_state(0.0)
-        q, v = system.reduce(e0, ed0)
-    acc = system.acceleration(0.0, q, v)
-    state = integrator.start(q, v, acc, 0.0, t_end)
-    samples = new_samples(system, t_out, q.size)
-    samples.q[0], samples.v[0] = q, v
-    samples.a[: min(1, samples.a.shape[0])] = acc
-    samples.count[0] = 1
-    limits = integrator.limits(t_end, strain_limit, max_steps or UNLIMITED)
-    # load (or compile) the step loop before the clock starts: a call that takes no step
-    integrator.advance(system, state, samples, limits, 0.0)
-    wall = 0.0
-    for t_stop in np.linspace(0.0, t_end, max(1, chunks) + 1)[1:]:
-        w0 = time.perf_counter()
-        status = integrator.advance(system, state, samples, limits, float(t_stop))
-        wall += time.perf_counter() - w0
-        if status != OK:
-            t_fail = float(state.clock[0])
-            raise SimulationError(
-                f"the simulation stopped at t = {t_fail:.6g} s: {STATUS_TEXT[status]}. "
-                + _hint(status, system.wing.elastic),
-                t_fail,
-                STATUS_TEXT[status],
-            )
-        if progress is not None:
-            progress(float(state.clock[0]))
-    k = int(samples.count[0])
-    if k < t_out.size:  # the last sample sits exactly on t_end
-        samples.q[k:], samples.v[k:] = state.q, state.v
-        if samples.a.shape[0]:
-            samples.a[k:] = state.acc
-    stats = dict(zip(STATS_FIELDS, map(int, state.stats)))
-    return trajectory(system, samples, stats, wall)
-
-
-def new_samples(system, t_out: np.ndarray, size: int) -> Samples:
-    """Empty output buffers (none filled) for the times ``t_out`` of ``size`` integrated
-    coordinates; with rows for the accelerations when the aerodynamics needs them."""
-    rows = t_out.size if system.aero.active else 0
-    return Samples(t_out, np.empty((t_out.size, size)), np.empty((t_out.size, size)),
-                   np.empty((rows, size)), np.zeros(1, dtype=np.int64))
-
-
-def trajectory(system, samples: Samples, stats: dict, wall: float) -> Trajectory:
-    """The :class:`Trajectory` of filled ``samples``: full coordinates (node A from the joint
-    in the eliminated form)."""
-    e, ed, edd = samples.q, samples.v, samples.a
-    if not system.lagrange:
-        n, nt = system.wing.mesh.coordinates, samples.t.size
-        e, ed, edd = np.empty((nt, n)), np.empty((nt, n)), np.empty((samples.a.shape[0], n))
-        expand_samples(samples.t, samples.q, samples.v, samples.a, system.data, e, ed, edd)
-    return Trajectory(samples.t, e, ed, stats, wall, edd if edd.shape[0] else None)
-
-
-def _hint(status: int, elastic: str) -> str:
+def hint(status: int, elastic: str) -> str:
+    """What to try after a run stopped with ``status`` (one of :mod:`._common`'s codes)."""
     if status in (STRAIN_LIMIT, NONFINITE):
         if elastic == "paper":
             return (
