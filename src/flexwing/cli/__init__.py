@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import functools
 import json
+import math
 import os
 import sys
 import time
@@ -21,6 +22,22 @@ from ..config import ConfigError, load_config, preset_names
 from ..equations import Formulation
 from ..integrators import SimulationError
 from ..wing import ElasticModel
+
+
+def _finite_or_none(value):
+    """``value`` with every NaN or infinite number (an undefined metric) replaced by None."""
+    if isinstance(value, dict):
+        return {k: _finite_or_none(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_finite_or_none(v) for v in value]
+    if isinstance(value, (float, np.floating)):
+        return float(value) if math.isfinite(value) else None
+    return value
+
+
+def echo_json(obj) -> None:
+    """Print ``obj`` as one line of strict JSON (RFC 8259): an undefined number is null."""
+    click.echo(json.dumps(_finite_or_none(obj), allow_nan=False))
 
 
 def _fail(message: str, code: int) -> None:
@@ -174,7 +191,7 @@ def run_summary(ds) -> dict:
     }
 
 
-@main.command()
+@main.command(short_help="Simulate a preset or TOML model; print or write its results.")
 @click.argument("model")
 @click.option("--out", type=click.Path(), help="write the results here: .nc (NetCDF), .zarr (Zarr "
               "directory) or .csv (a flat table, export only)")
@@ -231,7 +248,7 @@ def run(model, out, t_end, integrator, formulation, elastic, sets, as_json, veri
     for warning in summary["warnings"]:
         click.echo(f"flexwing: warning: {warning}", err=True)
     if as_json:
-        click.echo(json.dumps(summary))
+        echo_json(summary)
         return
     click.echo(f"{summary['model']}: f1 = {summary['f1_hz']:.4f} Hz, "
                f"f_F = {summary['flapping_frequency_hz']:.4f} Hz")
@@ -250,7 +267,7 @@ def run(model, out, t_end, integrator, formulation, elastic, sets, as_json, veri
         click.echo(f"  {checked.message} ({checked.wall_seconds:.1f} s)")
 
 
-@main.command()
+@main.command(short_help="Natural frequencies of the clamped outer wing (Eq. 31).")
 @click.argument("model")
 @click.option("--elements", type=int, help="override mesh.elements")
 @click.option("--count", type=int, default=3, show_default=True, help="bending modes to list")
@@ -294,7 +311,7 @@ def modes(model, elements, count, sets, as_json):
         if air is not None:
             out["aeroelastic_frequencies_hz"] = [float(f) for f in air.damped_frequencies_hz]
             out["aeroelastic_damping_ratios"] = [float(z) for z in air.damping_ratios]
-        click.echo(json.dumps(out))
+        echo_json(out)
         return
     if damping.active:
         click.echo(f"damping {damping.model}: " + ", ".join(
@@ -325,7 +342,7 @@ def modes(model, elements, count, sets, as_json):
         click.echo("axial: " + ", ".join(f"{f:.1f} Hz" for f in ax))
 
 
-@main.command()
+@main.command(short_help="List the preset models (Table 2) and the integrators.")
 @click.option("--json", "as_json", is_flag=True, help="print one JSON object on stdout")
 @user_errors
 def presets(as_json):
@@ -334,7 +351,7 @@ def presets(as_json):
 
     rows = {name: load_config(name).description for name in preset_names()}
     if as_json:
-        click.echo(json.dumps({"presets": rows, "integrators": sorted(Integrator.registry)}))
+        echo_json({"presets": rows, "integrators": sorted(Integrator.registry)})
         return
     width = max(map(len, rows))
     for name, desc in rows.items():
@@ -342,7 +359,7 @@ def presets(as_json):
     click.echo("\nintegrators: " + ", ".join(sorted(Integrator.registry)))
 
 
-@main.command()
+@main.command(short_help="Plot a run result or a sweep store (--kind; see plot --help).")
 @click.argument("path", type=click.Path(exists=True))
 @click.option("--kind", required=True, help="plot kind (see --help of each: timeseries, phase, ...)")
 @click.option("--out", type=click.Path(dir_okay=False), help="image file (png, svg or pdf)")

@@ -2,14 +2,12 @@
 
 from __future__ import annotations
 
-import json
-
 import click
 
-from . import main, user_errors
+from . import echo_json, main, user_errors
 
 
-@main.command()
+@main.command(short_help="Frequency and damping ratio of a free decay.")
 @click.argument("path", metavar="RESULT.nc|SIGNAL.csv",
                 type=click.Path(exists=True))
 @click.option("--point", default=None, metavar="LABEL",
@@ -49,7 +47,7 @@ def identify(path, point, t_from, t_to, as_json):
     out.update(point=signal.point, signal=signal.label, source=signal.source,
                t_from_default=signal.t_from_default)
     if as_json:
-        click.echo(json.dumps(out))
+        echo_json(out)
         return
     what = f"point {signal.point}" if signal.point else signal.label
     rows = [

@@ -10,7 +10,7 @@ import click
 from . import main, user_errors
 
 
-@main.command()
+@main.command(short_help="Reproduce the paper's Figs. 3-6 and write report.html.")
 @click.option("--out", "out", default="reproduction", show_default=True,
               type=click.Path(file_okay=False), help="output folder")
 @click.option("--models", default="0,1,2,R,3", show_default=True,
@@ -62,7 +62,7 @@ def _command_line(ctx: click.Context) -> str:
     return " ".join(parts)
 
 
-@main.command()
+@main.command(short_help="Animate a result: the deflected wing against the rigid one.")
 @click.argument("path", type=click.Path(exists=True, dir_okay=False))
 @click.option("--out", type=click.Path(dir_okay=False),
               help="wing.gif or wing.mp4 (mp4 needs ffmpeg); default MODEL.mp4 if ffmpeg is "

@@ -2,13 +2,12 @@
 
 from __future__ import annotations
 
-import json
 import math
 
 import click
 
 from ..config import ConfigError, load_config
-from . import main, user_errors
+from . import echo_json, main, user_errors
 
 
 def _pair(text: str, name: str) -> tuple[float, float]:
@@ -22,7 +21,7 @@ def _pair(text: str, name: str) -> tuple[float, float]:
     return values
 
 
-@main.command()
+@main.command(short_help="Static equilibrium of the outer wing under constant loads.")
 @click.argument("model")
 @click.option("--tip-force", default="0,0", show_default=True, metavar="FX,FY",
               help="dead force at the tip T [N], in the flapping plane (x span, y up)")
@@ -79,7 +78,7 @@ def statics(model, tip_force, theta_deg, steps, elements, elastic, sets, as_json
     if air.active:
         out["air_force"] = list(sol.air_force)
     if as_json:
-        click.echo(json.dumps(out))
+        echo_json(out)
         return
     click.echo(f"{config.name}: n_e = {wing.elements}, elastic = {wing.elastic}, "
                f"theta = {theta_deg:g} deg, tip force = ({fx:g}, {fy:g}) N, "

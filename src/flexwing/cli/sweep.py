@@ -2,14 +2,13 @@
 
 from __future__ import annotations
 
-import json
 import signal
 import sys
 
 import click
 
 from ..config import ConfigError
-from . import main, user_errors
+from . import echo_json, main, user_errors
 
 
 class SweepProgress:
@@ -69,7 +68,7 @@ def _point_label(sweep, index) -> str:
                      for d, v in zip(sweep.dims, (a.values[i] for a, i in zip(sweep.axes, index))))
 
 
-@main.command()
+@main.command(short_help="Sweep a model over a grid of config values (resumable).")
 @click.argument("model")
 @click.option("--vary", "varies", multiple=True, metavar="KEY=SPEC",
               help="a varied config key: start:stop:count or a comma list (repeatable), e.g. "
@@ -179,7 +178,7 @@ def sweep(model, varies, sets, t_end, steady_state, steady_tolerance, steady_cyc
         signal.signal(signal.SIGTERM, previous)
         bar.close()
     if as_json:
-        click.echo(json.dumps(summary.as_dict()))
+        echo_json(summary.as_dict())
     else:
         click.echo(f"{summary.total} points: {summary.ok} ok, {summary.failed} failed"
                    f" ({summary.computed} computed, {summary.skipped} already done) in "
