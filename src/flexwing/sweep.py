@@ -37,6 +37,7 @@ since it was chosen for one frequency.
 
 from __future__ import annotations
 
+import difflib
 import hashlib
 import json
 import math
@@ -52,6 +53,7 @@ from typing import Any, Callable, Iterable
 import numpy as np
 
 from .config import Config, ConfigError, apply_overrides, load_config, parse_override, validate
+from .sweep_extremes import point_label
 
 # The steady-state runner and the executors live in their own modules; their names are
 # re-exported here (``from flexwing.sweep import SteadyState, WarmPool, ...`` keeps working).
@@ -252,8 +254,10 @@ def _config_field(key: str) -> None:
         raise ConfigError(f"--vary {key}: unknown section {section!r}; "
                           f"allowed: {', '.join(sections)}")
     if name not in model.model_fields:
-        raise ConfigError(f"--vary {key}: unknown key {name!r} in [{section}]; "
-                          f"allowed: {', '.join(model.model_fields)}")
+        close = difflib.get_close_matches(name, list(model.model_fields), n=1, cutoff=0.5)
+        hint = f"did you mean {section}.{close[0]}?" if close else \
+            f"allowed: {', '.join(model.model_fields)}"
+        raise ConfigError(f"--vary {key}: unknown key {name!r} in [{section}]; {hint}")
 
 
 def _section_model(annotation):
@@ -873,7 +877,7 @@ def run_sweep(
         last_write = time.monotonic()
         for index, result in results:
             if isinstance(result, BaseException):
-                summary.errors.append(f"point {sweep.point(index)}: "
+                summary.errors.append(f"point {point_label(sweep.point(index))}: "
                                       f"{type(result).__name__}: {result}")
                 continue
             batch.append((index, result))

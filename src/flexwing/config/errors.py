@@ -2,7 +2,10 @@
 
 from __future__ import annotations
 
-from pydantic import ValidationError
+import difflib
+import typing
+
+from pydantic import BaseModel, ValidationError
 
 from .. import programs as pg
 
@@ -30,9 +33,42 @@ def _shown(value) -> str:
     return text if len(text) <= 80 else text[:60] + f"... ({len(text)} characters)"
 
 
-def message(exc: ValidationError, label: str) -> str:
+def _section(annotation) -> type[BaseModel] | None:
+    """The model class inside ``annotation`` (``X``, ``X | None``, ``list[X]``), or None."""
+    if isinstance(annotation, type) and issubclass(annotation, BaseModel):
+        return annotation
+    for arg in typing.get_args(annotation):
+        found = _section(arg)
+        if found is not None:
+            return found
+    return None
+
+
+def _unknown_key(parts, root: type[BaseModel] | None) -> str:
+    """``unknown key 'aero.speed'; did you mean 'aero.forward_speed'?`` (difflib), or the
+    allowed keys of that section where none is close."""
+    loc = _location(parts)
+    model = root
+    for p in parts[:-1]:
+        if model is None:
+            break
+        if not isinstance(p, int):
+            info = model.model_fields.get(p)
+            model = _section(info.annotation) if info is not None else None
+    if model is None or isinstance(parts[-1], int):
+        return f"unknown key {loc!r}"
+    allowed = list(model.model_fields)
+    close = difflib.get_close_matches(str(parts[-1]), allowed, n=1, cutoff=0.5)
+    prefix = loc[: len(loc) - len(str(parts[-1]))]
+    if close:
+        return f"unknown key {loc!r}; did you mean {prefix + close[0]!r}?"
+    return f"unknown key {loc!r}; allowed: {', '.join(prefix + k for k in allowed)}"
+
+
+def message(exc: ValidationError, label: str, root: type[BaseModel] | None = None) -> str:
     """The one-line message of a validation error: its errors, each ``LABEL: KEY = VALUE: WHY``
-    (or the like), joined by ``; ``."""
+    (or the like), joined by ``; ``. ``root``: the validated model, whose field names an
+    unknown key is matched against (``did you mean ...?``)."""
     lines = []
     for err in exc.errors():
         loc = _location(err["loc"])
@@ -46,7 +82,7 @@ def message(exc: ValidationError, label: str) -> str:
             lines.append(f"{label}: {loc} = {_shown(err.get('input'))}: a factor needs a kind; "
                          f"allowed: {', '.join(pg.FACTOR_KINDS)}")
         elif err["type"] == "extra_forbidden":
-            lines.append(f"{label}: unknown key {loc!r}")
+            lines.append(f"{label}: {_unknown_key(err['loc'], root)}")
         elif err["type"] == "missing":
             lines.append(f"{label}: {loc}: required, not given")
         elif err["type"] == "value_error" and isinstance(err.get("input"), dict):

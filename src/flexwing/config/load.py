@@ -18,7 +18,7 @@ def validate(data: dict, label: str = "config", base_dir: str | Path | None = No
     try:
         return Config.model_validate(data, context={"base_dir": base_dir})
     except ValidationError as exc:
-        raise ConfigError(message(exc, label)) from None
+        raise ConfigError(message(exc, label, Config)) from None
 
 
 def load_config(source: str | Path | dict, overrides: list[str] | dict | None = None) -> Config:
