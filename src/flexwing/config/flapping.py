@@ -144,7 +144,8 @@ class Parametric(Strategy):
         "amplitude_deg": (FiniteFloat, Field(25.0, description="flapping amplitude a_F [deg]")),
         "frequency_ratio": (PositiveFloat | None, Field(
             None, description="f_F / f_1, f_1 from the modal analysis of the same mesh (CRF too: "
-            "its frequency, the start frequency with frequency_tracking = phase)"
+            "its frequency, the start frequency with frequency_tracking = phase; CRF without "
+            "frequency_ratio or frequency_hz starts at f_1 and tracks the phase)"
         )),
         "frequency_hz": (PositiveFloat | None, Field(None, description="f_F [Hz] (CRF too)")),
         "ramp_start": (FiniteFloat, Field(_RAMP[0], description="a of s(t; a, b) [s] (SHF, RF)")),
@@ -384,9 +385,10 @@ class CRF(Strategy):
             "(default max_amplitude_deg / 4)"
         )),
         "frequency_tracking": (one_of(TRACKING) | None, Field(
-            None, description="CRF: none (the default: the frequency stays at frequency_ratio / "
-            "frequency_hz) or phase (a phase-locked loop follows the resonance, holding the tip "
-            "deflection's lag behind theta at 90 degrees)"
+            None, description="CRF: none (the frequency stays at frequency_ratio / frequency_hz; "
+            "the default where one is given) or phase (a phase-locked loop follows the "
+            "resonance, holding the tip deflection's lag behind theta at 90 degrees; the "
+            "default without a frequency, which then starts at f_1)"
         )),
         "cycles": (Annotated[int, _Number, Field(ge=2, le=100_000)] | None, Field(
             None, description="CRF: the run length in flapping cycles; without it, the whole "
@@ -423,7 +425,13 @@ class CRF(Strategy):
         if fp.max_change_deg is not None and fp.max_change_deg > limit:
             raise ValueError(f"flapping.max_change_deg = {fp.max_change_deg!r}: must be at "
                              f"most flapping.max_amplitude_deg = {limit!r}")
-        _one_frequency(fp)
+        if fp.frequency_ratio is not None and fp.frequency_hz is not None:
+            _one_frequency(fp)
+
+    @staticmethod
+    def at_resonance(fp) -> bool:
+        """No frequency is given: CRF starts at f_1 and tracks the phase (by default)."""
+        return fp.frequency_ratio is None and fp.frequency_hz is None
 
     @classmethod
     def check_config(cls, config) -> None:
@@ -440,6 +448,9 @@ class CRF(Strategy):
 
     @classmethod
     def frequency(cls, config, f1):
+        """The start frequency: the given one, or f_1 (:meth:`at_resonance`)."""
+        if cls.at_resonance(config.flapping):
+            return _first_bending(config, f1)
         return _given_frequency(config, f1)
 
     @classmethod
@@ -466,6 +477,8 @@ class CRF(Strategy):
     @classmethod
     def servo(cls, fp):
         given = {k: getattr(fp, k) for k in cls.own if k != "cycles"}
+        if given["frequency_tracking"] is None and cls.at_resonance(fp):
+            given["frequency_tracking"] = "phase"
         return ResonantServo(**{k: v for k, v in given.items() if v is not None})
 
 

@@ -8,6 +8,8 @@ from typing import Any
 from .errors import ConfigError
 from .flapping import ALL_KEYS, strategy_keys
 
+FREQUENCY_KEYS = ("frequency_ratio", "frequency_hz")
+
 
 def parse_override(item: str) -> tuple[list[str], Any]:
     """``'flapping.amplitude_deg=15'`` -> (['flapping', 'amplitude_deg'], 15.0)."""
@@ -42,8 +44,10 @@ def apply_overrides(data: dict, overrides: list[str] | dict) -> dict:
                 raise ConfigError(f"--set {'.'.join(path)}: {part!r} is not a section")
         if path == ["flapping", "strategy"] and value == "CRF" != node.get("strategy", "SHF"):
             # to CRF: the servo sets the amplitude, so the keys of the file's strategy that CRF
-            # does not use go (a switch to another strategy still refuses them)
-            keep = strategy_keys(value) if isinstance(value, str) else ()
+            # does not use go (a switch to another strategy still refuses them), and so does
+            # its frequency: CRF then starts at f_1 and tracks the phase (one given by --set
+            # stays)
+            keep = tuple(k for k in strategy_keys(value) if k not in FREQUENCY_KEYS)
             for k in [k for k in node if k not in keep and k in ALL_KEYS
                       and ("flapping", k) not in overridden]:
                 node.pop(k)  # a key of the file's strategy (one given by --set stays)
