@@ -389,6 +389,8 @@ def controlled_resonance(config: Config | str | Path, servo: ResonantServo | Non
         factors[:] = table()  # the future only: this cycle has been integrated
     n_cycles = len(rows)
     t_end = schedule.starts[n_cycles]
+    if progress is not None:  # the bar ends where the run does (before the nominal end)
+        progress(t_end, t_end)
     keep = int(np.searchsorted(t_out, t_end * (1 + 1e-12), side="right"))
     count = int(samples.count[0])
     if count < keep:  # the last sample on t_end

@@ -90,7 +90,7 @@ class Progress:
             )
             self.bar.start()
             self.task = self.bar.add_task(self.label, total=total, status="")
-        self.bar.update(self.task, completed=done, status=self.status(done, total))
+        self.bar.update(self.task, completed=done, total=total, status=self.status(done, total))
 
     def status(self, done, total) -> str:
         return f"t = {done:.3f} / {total:.3f} s"
@@ -250,11 +250,15 @@ def run(model, out, t_end, integrator, formulation, elastic, sets, as_json, veri
     if as_json:
         echo_json(summary)
         return
-    click.echo(f"{summary['model']}: f1 = {summary['f1_hz']:.4f} Hz, "
-               f"f_F = {summary['flapping_frequency_hz']:.4f} Hz")
+    from .report import air_line, damping_line, frequency_line
+
+    click.echo(frequency_line(summary, config))
     click.echo(f"  tip y max {summary['tip_y_max']:.4f} m (rigid wing {summary['rigid_tip_y_max']:.4f} m)")
     click.echo(f"  max |Phi| {summary['max_constraint_residual']:.2e} m, final energy "
                f"{summary['energy_final']:.4g} J")
+    for line in (air_line(summary), damping_line(summary, config)):
+        if line is not None:
+            click.echo(line)
     if "final_tip_amplitude" in summary:
         click.echo(f"  CRF: {int(ds.attrs['cycles'])} cycles, final tip amplitude "
                    f"{summary['final_tip_amplitude']:.4g} m at input amplitude "
@@ -359,25 +363,47 @@ def presets(as_json):
     click.echo("\nintegrators: " + ", ".join(sorted(Integrator.registry)))
 
 
-@main.command(short_help="Plot a run result or a sweep store (--kind; see plot --help).")
+def _kinds_help() -> str:
+    """The plot kinds for ``flexwing plot --help`` (click keeps the \\b paragraphs as they are)."""
+    from ..plot_kinds import RUN_KINDS, SWEEP_KINDS
+
+    def block(title, kinds):
+        width = max(map(len, KINDS))
+        return "\b\n" + title + "\n" + "\n".join(f"  {k:<{width}}  {v}" for k, v in kinds.items())
+
+    from ..plot_kinds import KINDS
+
+    return (block("Kinds for a run result (.nc, .zarr):", RUN_KINDS) + "\n\n"
+            + block("Kinds for a sweep store (flexwing sweep --out):", SWEEP_KINDS))
+
+
+@main.command(short_help="Plot a run result or a sweep store (--kind; see plot --help).",
+              epilog=_kinds_help())
 @click.argument("path", type=click.Path(exists=True))
-@click.option("--kind", required=True, help="plot kind (see --help of each: timeseries, phase, ...)")
+@click.option("--kind", required=True, help="plot kind (listed below)")
+@click.option("--var", "variable", metavar="NAME",
+              help="resonance, map: the stored output to draw (default tip_peak_to_peak); "
+                   "flexwing sweep --json lists them under extremes")
 @click.option("--out", type=click.Path(dir_okay=False), help="image file (png, svg or pdf)")
 @user_errors
-def plot(path, kind, out):
+def plot(path, kind, variable, out):
     """Plot a run result (.nc or .zarr) or a sweep store."""
+    from ..plot_kinds import KINDS, SWEEP_KINDS
+
+    if kind not in KINDS:
+        raise ConfigError(f"--kind {kind!r} is not known; allowed: {', '.join(sorted(KINDS))}")
+    if variable is not None and kind not in ("resonance", "map"):
+        raise ConfigError(f"--var {variable}: only with --kind resonance or map (not {kind})")
     from ..io import is_sweep
     from ..plots import PLOT_KINDS, open_any
 
-    if kind not in PLOT_KINDS:
-        raise ConfigError(f"--kind {kind!r} is not known; allowed: {', '.join(sorted(PLOT_KINDS))}")
     ds = open_any(path)
-    sweep_kinds = sorted(k for k, f in PLOT_KINDS.items() if f.__module__.endswith(".sweep"))
-    if is_sweep(ds) != (kind in sweep_kinds):
-        what, kinds = (("a sweep store", sweep_kinds) if is_sweep(ds) else
-                       ("a run result", sorted(set(PLOT_KINDS) - set(sweep_kinds))))
+    if is_sweep(ds) != (kind in SWEEP_KINDS):
+        what, kinds = (("a sweep store", SWEEP_KINDS) if is_sweep(ds) else
+                       ("a run result", sorted(set(KINDS) - set(SWEEP_KINDS))))
         raise ConfigError(f"--kind {kind}: {path} is {what}; its kinds: {', '.join(kinds)}")
-    written = PLOT_KINDS[kind](ds, out)
+    options = {} if variable is None else {"variable": variable}
+    written = PLOT_KINDS[kind](ds, out, **options)
     click.echo(f"wrote {written}")
 
 
