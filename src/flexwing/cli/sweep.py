@@ -64,8 +64,9 @@ class SweepProgress:
 
 
 def _point_label(sweep, index) -> str:
-    return ", ".join(f"{d}={v:g}" if isinstance(v, float) else f"{d}={v}"
-                     for d, v in zip(sweep.dims, (a.values[i] for a, i in zip(sweep.axes, index))))
+    from ..sweep_extremes import point_label
+
+    return point_label(dict(zip(sweep.dims, (a.values[i] for a, i in zip(sweep.axes, index)))))
 
 
 @main.command(short_help="Sweep a model over a grid of config values (resumable).")
@@ -177,12 +178,18 @@ def sweep(model, varies, sets, t_end, steady_state, steady_tolerance, steady_cyc
     finally:
         signal.signal(signal.SIGTERM, previous)
         bar.close()
+    from ..sweep import open_sweep
+    from ..sweep_extremes import extremes, extremes_table
+
+    table = extremes(open_sweep(summary.path))
     if as_json:
-        echo_json(summary.as_dict())
+        echo_json({**summary.as_dict(), "extremes": table})
     else:
         click.echo(f"{summary.total} points: {summary.ok} ok, {summary.failed} failed"
                    f" ({summary.computed} computed, {summary.skipped} already done) in "
                    f"{summary.wall_seconds:.1f} s; written to {summary.path}")
+        if summary.ok:
+            click.echo("\n".join(extremes_table(table)))
     if summary.errors:
         for err in summary.errors[:5]:
             click.echo(f"flexwing: could not run {err}", err=True)

@@ -18,7 +18,11 @@ PLOT_KINDS: dict[str, PlotFunction] = {}
 def plot_kind(name: str) -> Callable[[PlotFunction], PlotFunction]:
     """Register ``func`` as ``flexwing plot --kind NAME``."""
 
+    from ..plot_kinds import KINDS
+
     def register(func: PlotFunction) -> PlotFunction:
+        if name not in KINDS:
+            raise ValueError(f"plot kind {name!r}: describe it in flexwing.plot_kinds.KINDS")
         if name in PLOT_KINDS:
             raise ValueError(f"plot kind {name!r} is registered twice")
         PLOT_KINDS[name] = func
