@@ -4,7 +4,11 @@ The elastic force is linearised at the straight undeformed configuration ``e~``
 (``K = -df/de`` from the analytic tangent), node A's coordinates are removed (clamped), and the
 generalised eigenproblem ``K phi = omega^2 M phi`` is solved, ``M`` with the wing's point
 masses and its taper. Each mode is classified as
-bending (its kinetic energy is mostly in the transverse coordinates y, y') or axial.
+bending (its kinetic energy is mostly in the transverse coordinates y, y') or axial (x, x').
+An axial mode's :attr:`Modes.slope_shares` is the part of its kinetic energy in the slopes'
+axial components x': near 0 for the bar's axial modes, near 1 for the low "axial" modes of the
+paper's elastic model (Eq. 13's chord strain gives x' no axial (EA) stiffness, so on a coarse
+mesh they lie below the bar's first axial mode: docs/findings.md).
 """
 
 from __future__ import annotations
@@ -30,6 +34,8 @@ class Modes:
     frequencies_hz: np.ndarray
     shapes: np.ndarray
     kinds: tuple[str, ...]
+    #: per mode, the part of its kinetic energy in the slopes' axial components x'
+    slope_shares: tuple[float, ...] = ()
 
     def bending(self, count: int | None = None) -> np.ndarray:
         """Frequencies (Hz) of the bending modes, lowest first."""
@@ -37,8 +43,14 @@ class Modes:
         return f if count is None else f[:count]
 
     def axial(self, count: int | None = None) -> np.ndarray:
+        """Frequencies (Hz) of the axial (x, x') modes, lowest first."""
         f = self.frequencies_hz[[k == "axial" for k in self.kinds]]
         return f if count is None else f[:count]
+
+    def axial_slope_shares(self, count: int | None = None) -> np.ndarray:
+        """:attr:`slope_shares` of the axial modes, as :meth:`axial` orders them."""
+        s = np.asarray(self.slope_shares)[[k == "axial" for k in self.kinds]]
+        return s if count is None else s[:count]
 
 
 def stiffness_matrix(wing: WingModel) -> np.ndarray:
@@ -64,20 +76,30 @@ def modal_analysis(wing: WingModel) -> Modes:
     full = np.zeros((wing.mesh.coordinates, phi.shape[1]))
     full[free] = phi
     mm = band_to_dense(wing.mass_band)
-    kinds = []
+    kinds, slopes = [], []
     for j in range(phi.shape[1]):
         ph = full[:, j]
         ty = np.zeros_like(ph)  # the transverse components: y and y'
         for name in ("y", "y'"):
             fam.component(ty, name)[:] = fam.component(ph, name)
-        share = ty @ mm @ ty / (ph @ mm @ ph)
-        kinds.append("bending" if share > 0.5 else "axial")
-    return Modes(freqs, full, tuple(kinds))
+        kinetic = ph @ mm @ ph
+        kinds.append("bending" if ty @ mm @ ty / kinetic > 0.5 else "axial")
+        sx = np.zeros_like(ph)  # the slopes' axial components x'
+        fam.component(sx, "x'")[:] = fam.component(ph, "x'")
+        slopes.append(float(sx @ mm @ sx / kinetic))
+    return Modes(freqs, full, tuple(kinds), tuple(slopes))
 
 
 def first_bending_frequency(wing: WingModel) -> float:
     """f_1 (Hz) of the wing's own mesh (the mesh changes f_1: docs/findings.md)."""
     return float(modal_analysis(wing).bending(1)[0])
+
+
+def bar_axial_frequencies(wing: WingModel, count: int = 2) -> np.ndarray:
+    """Axial frequencies (Hz) of the uniform clamped-free bar: (2n - 1) c / (4 L),
+    c = sqrt(E / rho)."""
+    c = math.sqrt(wing.youngs_modulus / wing.density)
+    return np.array([(2 * n - 1) * c / (4 * wing.outer_length) for n in range(1, count + 1)])
 
 
 def cantilever_frequencies(wing: WingModel, count: int = 3) -> np.ndarray:

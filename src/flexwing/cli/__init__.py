@@ -311,6 +311,8 @@ def modes(model, elements, count, sets, as_json):
             "damped_frequencies_hz": [float(f) for f in damped],
             "damping_ratios": [float(z) for z in ratios],
             "axial_frequencies_hz": [float(f) for f in m.axial(min(count, 3))],
+            # the part of each one's kinetic energy in the slopes' axial components x'
+            "axial_slope_shares": [float(s) for s in m.axial_slope_shares(min(count, 3))],
         }
         if air is not None:
             out["aeroelastic_frequencies_hz"] = [float(f) for f in air.damped_frequencies_hz]
@@ -341,9 +343,11 @@ def modes(model, elements, count, sets, as_json):
             click.echo(f"{i + 1:>6} {f:>12.4f} {ref[i]:>16.4f} {100 * (f / ref[i] - 1):>8.3f}%")
         else:
             click.echo(f"{i + 1:>6} {f:>12.4f}")
-    ax = m.axial(2)
-    if ax.size:
-        click.echo("axial: " + ", ".join(f"{f:.1f} Hz" for f in ax))
+    from ..modal import bar_axial_frequencies
+    from .report import axial_lines
+
+    for line in axial_lines(m, bar_axial_frequencies(wing, 2)):
+        click.echo(line)
 
 
 @main.command(short_help="List the preset models (Table 2) and the integrators.")

@@ -1,4 +1,4 @@
-"""The text that ``flexwing run`` prints without ``--json``: one line per answer."""
+"""The text that ``flexwing run`` and ``modes`` print without ``--json``: a line per answer."""
 
 from __future__ import annotations
 
@@ -54,3 +54,26 @@ def damping_line(summary: dict, config) -> str | None:
         return None
     return (f"  damping {config.damping.model}: dissipated energy "
             f"{_number(summary['energy_dissipated'], '.4g', 'J')}")
+
+
+def axial_lines(modes, bar, count: int = 2) -> list[str]:
+    """The lowest axial (x, x') modes against the clamped bar's ``bar`` (Hz); a mode whose
+    kinetic energy is mostly in the slopes' axial components x' (the paper's elastic model:
+    :mod:`flexwing.modal`) is starred and explained: it is not one of the bar's."""
+    freqs, shares = modes.axial(count), modes.axial_slope_shares(count)
+    if not freqs.size:
+        return []
+    starred = shares > 0.5
+    listed = ", ".join(f"{f:.1f} Hz" + ("*" if s else "") for f, s in zip(freqs, starred))
+    lines = [f"axial: {listed} (a clamped bar: {', '.join(f'{f:.0f}' for f in bar)} Hz)"]
+    if starred.any():
+        import textwrap
+
+        pct = ", ".join(f"{100 * s:.0f} %" for s in shares[starred])
+        one = starred.sum() == 1
+        note = (f"* not {'an axial mode' if one else 'axial modes'} of the bar: {pct} of "
+                f"{'its' if one else 'their'} kinetic energy is in the slopes' axial components "
+                "x', to which Eq. 13's chord strain gives no axial (EA) stiffness "
+                "(simulation.elastic = exact, or more elements, gives the bar's modes)")
+        lines.extend(textwrap.wrap(note, 92, initial_indent="  ", subsequent_indent="    "))
+    return lines
