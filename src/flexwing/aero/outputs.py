@@ -149,7 +149,7 @@ def with_aero(ds, system, table: dict, air: AeroSamples):
         cycle_mean_thrust=("aero_cycle", means.thrust, {"units": "N"}),
         cycle_mean_actuator_power=("aero_cycle", means.actuator_power, {"units": "W", "long_name": "mean positive actuator power"}),
         cycle_mean_net_actuator_power=("aero_cycle", means.net_actuator_power, {"units": "W"}),
-        cycle_propulsive_efficiency=("aero_cycle", means.propulsive_efficiency, {"long_name": "mean thrust x U / mean positive actuator power"}),
+        cycle_propulsive_efficiency=("aero_cycle", means.propulsive_efficiency, {"long_name": "mean thrust x U / mean positive actuator power (NaN: no positive actuator power in the cycle)"}),
     )
     out = out.assign_coords(
         strip=("strip", sd["y"], {"units": "m", "long_name": "strip midpoint, distance from O"}),
