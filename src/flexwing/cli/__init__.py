@@ -35,9 +35,14 @@ def _finite_or_none(value):
     return value
 
 
+def strict_json(obj) -> str:
+    """``obj`` as one line of strict JSON (RFC 8259): an undefined number is null."""
+    return json.dumps(_finite_or_none(obj), allow_nan=False)
+
+
 def echo_json(obj) -> None:
-    """Print ``obj`` as one line of strict JSON (RFC 8259): an undefined number is null."""
-    click.echo(json.dumps(_finite_or_none(obj), allow_nan=False))
+    """Print ``obj`` as :func:`strict_json`."""
+    click.echo(strict_json(obj))
 
 
 def _fail(message: str, code: int) -> None:
@@ -231,7 +236,7 @@ def run(model, out, t_end, integrator, formulation, elastic, sets, as_json, veri
         from ..verify import verify as verify_run
 
         checked = verify_run(config, ds)
-        ds.attrs["verification"] = json.dumps(checked.summary())
+        ds.attrs["verification"] = strict_json(checked.summary())
         if not checked.verified:
             ds.attrs["warnings"] = "\n".join(
                 w for w in (ds.attrs.get("warnings", ""), checked.message) if w)
