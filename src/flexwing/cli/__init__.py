@@ -374,13 +374,12 @@ def presets(as_json):
 
 def _kinds_help() -> str:
     """The plot kinds for ``flexwing plot --help`` (click keeps the \\b paragraphs as they are)."""
-    from ..plot_kinds import RUN_KINDS, SWEEP_KINDS
+    from ..plot_kinds import KINDS, RUN_KINDS, SWEEP_KINDS
+
+    width = max(map(len, KINDS))
 
     def block(title, kinds):
-        width = max(map(len, KINDS))
         return "\b\n" + title + "\n" + "\n".join(f"  {k:<{width}}  {v}" for k, v in kinds.items())
-
-    from ..plot_kinds import KINDS
 
     return (block("Kinds for a run result (.nc, .zarr):", RUN_KINDS) + "\n\n"
             + block("Kinds for a sweep store (flexwing sweep --out):", SWEEP_KINDS))
