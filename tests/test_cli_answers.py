@@ -14,6 +14,8 @@ import math
 import numpy as np
 import pytest
 from click.testing import CliRunner
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 import flexwing as fw
 from flexwing.cli import main
@@ -23,12 +25,9 @@ TINY = ["mesh.elements=3", "flapping.ramp_end=0.2"]
 DAMPED = ["damping.model=rayleigh", "damping.ratio=0.02"]
 
 
-def strict_json(text: str) -> dict:
+def parsed(text: str) -> dict:
     """The last line of stdout, parsed as RFC 8259 JSON (NaN and Infinity refused)."""
-    def refuse(name):
-        raise ValueError(f"not strict JSON: {name}")
-
-    return json.loads(text.strip().splitlines()[-1], parse_constant=refuse)
+    return strict_json_parse(text.strip().splitlines()[-1])
 
 
 def invoke(*args) -> tuple[int, str, str]:
@@ -54,7 +53,7 @@ def store(tmp_path_factory):
         "--vary", "flapping.amplitude_deg=0.1:0.5:3", "--t-end", 1.6, "--workers", 1,
         "--no-progress", "--out", out, "--json")
     assert code == 0, stderr
-    return out, strict_json(stdout)
+    return out, parsed(stdout)
 
 
 def test_sweep_json_gives_each_outputs_largest_and_smallest_point(store):
@@ -182,7 +181,7 @@ def test_run_prints_the_air_numbers_and_the_dissipated_energy():
     code, stdout, stderr = invoke(*args)
     assert code == 0, stderr
     code, js, _ = invoke(*args, "--json")
-    summary = strict_json(js)
+    summary = parsed(js)
     air = next(ln for ln in stdout.splitlines() if ln.strip().startswith("air:"))
     for key, shown in (("mean_lift", "mean lift"), ("mean_thrust", "mean thrust"),
                        ("mean_actuator_power", "mean positive actuator power"),
@@ -292,6 +291,23 @@ def test_unknown_key_suggests_the_nearest(key, hint):
     assert stderr.startswith("flexwing: error:") and hint in stderr, stderr
 
 
+def _section_keys() -> list[str]:
+    from flexwing.config import Config
+    from flexwing.config.errors import _section
+
+    return [f"{name}.{key}" for name, info in Config.model_fields.items()
+            if name != "point_masses" and _section(info.annotation) is not None
+            for key in _section(info.annotation).model_fields]
+
+
+def test_every_key_with_a_typo_gets_itself_suggested():
+    keys = _section_keys()
+    assert "aero.forward_speed" in keys and "flapping.frequency_ratio" in keys
+    for key in keys:
+        with pytest.raises(fw.ConfigError, match=f"did you mean '{key}'\\?"):
+            fw.load_config(MODEL, [f"{key}x=1"])
+
+
 def test_vary_unknown_key_suggests_the_nearest(tmp_path):
     code, _, stderr = invoke("sweep", MODEL, "--vary", "aero.speed=4,8", "--out",
                              tmp_path / "s.zarr")
@@ -318,12 +334,12 @@ def test_modes_explains_the_paper_models_slope_modes():
     assert axial.startswith("axial: 419.3 Hz*, 526.5 Hz* (a clamped bar: 1010, 3031 Hz)")
     assert "98 %, 95 %" in axial and "slopes' axial components x'" in axial
     code, js, _ = invoke("modes", MODEL, "--json")
-    shares = strict_json(js)["axial_slope_shares"]
+    shares = parsed(js)["axial_slope_shares"]
     assert shares[0] > 0.95 and shares[1] > 0.9
     code, stdout, _ = invoke("modes", MODEL, "--set", "simulation.elastic=exact")
     assert "axial: 1034.6 Hz, 3103.5 Hz (a clamped bar" in stdout and "*" not in stdout
     code, js, _ = invoke("modes", MODEL, "--set", "simulation.elastic=exact", "--json")
-    assert max(strict_json(js)["axial_slope_shares"][:2]) < 0.01
+    assert max(parsed(js)["axial_slope_shares"][:2]) < 0.01
 
 
 def test_bar_axial_frequencies():
@@ -345,6 +361,36 @@ def test_echo_json_prints_null_for_undefined_numbers(capsys):
         '{"a": null, "b": [null, 1.5], "c": {"d": null}, "e": "x"}'
 
 
+_NUMBERS = st.one_of(st.floats(), st.integers(), st.text(max_size=3), st.none(), st.booleans())
+_TREES = st.recursive(_NUMBERS, lambda inner: st.one_of(
+    st.lists(inner, max_size=4), st.dictionaries(st.text(max_size=3), inner, max_size=4)),
+    max_leaves=12)
+
+
+@settings(max_examples=200, deadline=None)
+@given(_TREES)
+def test_strict_json_of_any_summary_parses_and_keeps_the_finite_numbers(tree):
+    from flexwing.cli import strict_json
+
+    def same(a, b):
+        if isinstance(a, float):
+            return b is None if not math.isfinite(a) else b == a
+        if isinstance(a, (list, tuple)):
+            return len(a) == len(b) and all(map(same, a, b))
+        if isinstance(a, dict):
+            return a.keys() == b.keys() and all(same(a[k], b[k]) for k in a)
+        return a == b
+
+    assert same(tree, strict_json_parse(strict_json(tree)))
+
+
+def strict_json_parse(text: str):
+    def refuse(name):
+        raise ValueError(f"not strict JSON: {name}")
+
+    return json.loads(text, parse_constant=refuse)
+
+
 def test_run_json_is_strict_when_a_metric_is_undefined():
     """A run with air shorter than one flapping cycle has no air means: null, not NaN."""
     code, stdout, stderr = invoke(
@@ -352,7 +398,7 @@ def test_run_json_is_strict_when_a_metric_is_undefined():
         "--t-end", 0.3, "--json")
     assert code == 0, stderr
     assert "NaN" not in stdout
-    summary = strict_json(stdout)
+    summary = parsed(stdout)
     for key in ("mean_lift", "mean_thrust", "mean_actuator_power", "propulsive_efficiency"):
         assert key in summary and summary[key] is None, key
     code, text, _ = invoke(
