@@ -110,6 +110,24 @@ def test_extremes_skip_failed_points_and_are_null_where_undefined():
     assert extremes(ds)["peak_torque"]["max"]["at"] == {"frequency_ratio": 0.3}  # rounded
 
 
+def test_extremes_answer_which_frequency_maximises_thrust_and_efficiency():
+    from flexwing.sweep import Sweep, SweepStore
+    from flexwing.sweep_extremes import extremes, outputs
+
+    sw = Sweep(MODEL, ["flapping.frequency_ratio=0.2,0.4,0.6"], t_end=1.0,
+               sets=(*TINY, "aero.model=strip", "aero.forward_speed=8"))
+    ds = SweepStore("unused.zarr", sw).template()
+    assert {"mean_thrust", "propulsive_efficiency", "mean_lift"} <= set(outputs(ds))
+    ds["status"][:] = "ok"
+    ds["mean_thrust"][:] = [0.1, 0.5, 0.3]
+    ds["propulsive_efficiency"][:] = [0.4, 0.2, np.nan]  # undefined at the last point
+    table = extremes(ds)
+    assert table["mean_thrust"]["max"]["at"] == {"frequency_ratio": 0.4}
+    assert table["propulsive_efficiency"]["max"] == {"value": 0.4,
+                                                     "at": {"frequency_ratio": 0.2}}
+    assert table["propulsive_efficiency"]["units"] == "1"
+
+
 @pytest.mark.parametrize("kind", ["resonance", "map"])
 def test_plot_var_draws_any_stored_output(store, kind, tmp_path):
     out, _ = store
