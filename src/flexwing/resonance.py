@@ -399,6 +399,8 @@ def controlled_resonance(config: Config | str | Path, servo: ResonantServo | Non
     rows = loop.rows
     n_cycles = len(rows)
     t_end = schedule.starts[n_cycles]
+    if progress is not None:  # the bar ends where the run does (before the nominal end)
+        progress(t_end, t_end)
     keep = int(np.searchsorted(t_out, t_end * (1 + 1e-12), side="right"))
     run.finish(samples, keep)  # the last sample on t_end
     cut = Samples(t_out[:keep], samples.q[:keep], samples.v[:keep], samples.a[:keep],

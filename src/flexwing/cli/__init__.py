@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import functools
 import json
+import math
 import os
 import sys
 import time
@@ -21,6 +22,27 @@ from ..config import ConfigError, load_config, preset_names
 from ..equations import Formulation
 from ..integrators import SimulationError
 from ..wing import ElasticModel
+
+
+def _finite_or_none(value):
+    """``value`` with every NaN or infinite number (an undefined metric) replaced by None."""
+    if isinstance(value, dict):
+        return {k: _finite_or_none(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_finite_or_none(v) for v in value]
+    if isinstance(value, (float, np.floating)):
+        return float(value) if math.isfinite(value) else None
+    return value
+
+
+def strict_json(obj) -> str:
+    """``obj`` as one line of strict JSON (RFC 8259): an undefined number is null."""
+    return json.dumps(_finite_or_none(obj), allow_nan=False)
+
+
+def echo_json(obj) -> None:
+    """Print ``obj`` as :func:`strict_json`."""
+    click.echo(strict_json(obj))
 
 
 def _fail(message: str, code: int) -> None:
@@ -73,7 +95,7 @@ class Progress:
             )
             self.bar.start()
             self.task = self.bar.add_task(self.label, total=total, status="")
-        self.bar.update(self.task, completed=done, status=self.status(done, total))
+        self.bar.update(self.task, completed=done, total=total, status=self.status(done, total))
 
     def status(self, done, total) -> str:
         return f"t = {done:.3f} / {total:.3f} s"
@@ -174,7 +196,7 @@ def run_summary(ds) -> dict:
     }
 
 
-@main.command()
+@main.command(short_help="Simulate a preset or TOML model; print or write its results.")
 @click.argument("model")
 @click.option("--out", type=click.Path(), help="write the results here: .nc (NetCDF), .zarr (Zarr "
               "directory) or .csv (a flat table, export only)")
@@ -214,7 +236,7 @@ def run(model, out, t_end, integrator, formulation, elastic, sets, as_json, veri
         from ..verify import verify as verify_run
 
         checked = verify_run(config, ds)
-        ds.attrs["verification"] = json.dumps(checked.summary())
+        ds.attrs["verification"] = strict_json(checked.summary())
         if not checked.verified:
             ds.attrs["warnings"] = "\n".join(
                 w for w in (ds.attrs.get("warnings", ""), checked.message) if w)
@@ -231,13 +253,17 @@ def run(model, out, t_end, integrator, formulation, elastic, sets, as_json, veri
     for warning in summary["warnings"]:
         click.echo(f"flexwing: warning: {warning}", err=True)
     if as_json:
-        click.echo(json.dumps(summary))
+        echo_json(summary)
         return
-    click.echo(f"{summary['model']}: f1 = {summary['f1_hz']:.4f} Hz, "
-               f"f_F = {summary['flapping_frequency_hz']:.4f} Hz")
+    from .report import air_line, damping_line, frequency_line
+
+    click.echo(frequency_line(summary, config))
     click.echo(f"  tip y max {summary['tip_y_max']:.4f} m (rigid wing {summary['rigid_tip_y_max']:.4f} m)")
     click.echo(f"  max |Phi| {summary['max_constraint_residual']:.2e} m, final energy "
                f"{summary['energy_final']:.4g} J")
+    for line in (air_line(summary), damping_line(summary, config)):
+        if line is not None:
+            click.echo(line)
     if "final_tip_amplitude" in summary:
         click.echo(f"  CRF: {int(ds.attrs['cycles'])} cycles, final tip amplitude "
                    f"{summary['final_tip_amplitude']:.4g} m at input amplitude "
@@ -250,7 +276,7 @@ def run(model, out, t_end, integrator, formulation, elastic, sets, as_json, veri
         click.echo(f"  {checked.message} ({checked.wall_seconds:.1f} s)")
 
 
-@main.command()
+@main.command(short_help="Natural frequencies of the clamped outer wing (Eq. 31).")
 @click.argument("model")
 @click.option("--elements", type=int, help="override mesh.elements")
 @click.option("--count", type=int, default=3, show_default=True, help="bending modes to list")
@@ -290,11 +316,13 @@ def modes(model, elements, count, sets, as_json):
             "damped_frequencies_hz": [float(f) for f in damped],
             "damping_ratios": [float(z) for z in ratios],
             "axial_frequencies_hz": [float(f) for f in m.axial(min(count, 3))],
+            # the part of each one's kinetic energy in the slopes' axial components x'
+            "axial_slope_shares": [float(s) for s in m.axial_slope_shares(min(count, 3))],
         }
         if air is not None:
             out["aeroelastic_frequencies_hz"] = [float(f) for f in air.damped_frequencies_hz]
             out["aeroelastic_damping_ratios"] = [float(z) for z in air.damping_ratios]
-        click.echo(json.dumps(out))
+        echo_json(out)
         return
     if damping.active:
         click.echo(f"damping {damping.model}: " + ", ".join(
@@ -320,12 +348,14 @@ def modes(model, elements, count, sets, as_json):
             click.echo(f"{i + 1:>6} {f:>12.4f} {ref[i]:>16.4f} {100 * (f / ref[i] - 1):>8.3f}%")
         else:
             click.echo(f"{i + 1:>6} {f:>12.4f}")
-    ax = m.axial(2)
-    if ax.size:
-        click.echo("axial: " + ", ".join(f"{f:.1f} Hz" for f in ax))
+    from ..modal import bar_axial_frequencies
+    from .report import axial_lines
+
+    for line in axial_lines(m, bar_axial_frequencies(wing, 2)):
+        click.echo(line)
 
 
-@main.command()
+@main.command(short_help="List the preset models (Table 2) and the integrators.")
 @click.option("--json", "as_json", is_flag=True, help="print one JSON object on stdout")
 @user_errors
 def presets(as_json):
@@ -334,7 +364,7 @@ def presets(as_json):
 
     rows = {name: load_config(name).description for name in preset_names()}
     if as_json:
-        click.echo(json.dumps({"presets": rows, "integrators": sorted(Integrator.registry)}))
+        echo_json({"presets": rows, "integrators": sorted(Integrator.registry)})
         return
     width = max(map(len, rows))
     for name, desc in rows.items():
@@ -342,25 +372,46 @@ def presets(as_json):
     click.echo("\nintegrators: " + ", ".join(sorted(Integrator.registry)))
 
 
-@main.command()
+def _kinds_help() -> str:
+    """The plot kinds for ``flexwing plot --help`` (click keeps the \\b paragraphs as they are)."""
+    from ..plot_kinds import KINDS, RUN_KINDS, SWEEP_KINDS
+
+    width = max(map(len, KINDS))
+
+    def block(title, kinds):
+        return "\b\n" + title + "\n" + "\n".join(f"  {k:<{width}}  {v}" for k, v in kinds.items())
+
+    return (block("Kinds for a run result (.nc, .zarr):", RUN_KINDS) + "\n\n"
+            + block("Kinds for a sweep store (flexwing sweep --out):", SWEEP_KINDS))
+
+
+@main.command(short_help="Plot a run result or a sweep store (--kind; see plot --help).",
+              epilog=_kinds_help())
 @click.argument("path", type=click.Path(exists=True))
-@click.option("--kind", required=True, help="plot kind (see --help of each: timeseries, phase, ...)")
+@click.option("--kind", required=True, help="plot kind (listed below)")
+@click.option("--var", "variable", metavar="NAME",
+              help="resonance, map: the stored output to draw (default tip_peak_to_peak); "
+                   "flexwing sweep --json lists them under extremes")
 @click.option("--out", type=click.Path(dir_okay=False), help="image file (png, svg or pdf)")
 @user_errors
-def plot(path, kind, out):
+def plot(path, kind, variable, out):
     """Plot a run result (.nc or .zarr) or a sweep store."""
+    from ..plot_kinds import KINDS, SWEEP_KINDS
+
+    if kind not in KINDS:
+        raise ConfigError(f"--kind {kind!r} is not known; allowed: {', '.join(sorted(KINDS))}")
+    if variable is not None and kind not in ("resonance", "map"):
+        raise ConfigError(f"--var {variable}: only with --kind resonance or map (not {kind})")
     from ..io import is_sweep
     from ..plots import PLOT_KINDS, open_any
 
-    if kind not in PLOT_KINDS:
-        raise ConfigError(f"--kind {kind!r} is not known; allowed: {', '.join(sorted(PLOT_KINDS))}")
     ds = open_any(path)
-    sweep_kinds = sorted(k for k, f in PLOT_KINDS.items() if f.__module__.endswith(".sweep"))
-    if is_sweep(ds) != (kind in sweep_kinds):
-        what, kinds = (("a sweep store", sweep_kinds) if is_sweep(ds) else
-                       ("a run result", sorted(set(PLOT_KINDS) - set(sweep_kinds))))
+    if is_sweep(ds) != (kind in SWEEP_KINDS):
+        what, kinds = (("a sweep store", SWEEP_KINDS) if is_sweep(ds) else
+                       ("a run result", sorted(set(KINDS) - set(SWEEP_KINDS))))
         raise ConfigError(f"--kind {kind}: {path} is {what}; its kinds: {', '.join(kinds)}")
-    written = PLOT_KINDS[kind](ds, out)
+    options = {} if variable is None else {"variable": variable}
+    written = PLOT_KINDS[kind](ds, out, **options)
     click.echo(f"wrote {written}")
 
 
