@@ -14,6 +14,7 @@ use_directory_urls: true
 
 theme:
   name: material
+  font: false
   features:
     - navigation.sections
     - navigation.top
@@ -69,12 +70,16 @@ markdown_extensions:
   - pymdownx.inlinehilite
   - pymdownx.superfences
 
+# Nothing is loaded from the network (tests/test_docs.py::test_site_loads_nothing_from_the_network):
+# the math is typeset by the KaTeX bundled in docs/vendor/katex/ (its README.txt says what and
+# from where), and the theme uses the system's fonts (font: false), not Google Fonts.
 extra_css:
+  - vendor/katex/katex.min.css
   - stylesheets/extra.css
 
 extra_javascript:
-  - javascripts/mathjax.js
-  - https://cdn.jsdelivr.net/npm/mathjax@3/es5/tex-mml-chtml.js
+  - vendor/katex/katex.min.js
+  - javascripts/katex.js
 
 nav:
   - Home: index.md

@@ -1,8 +1,9 @@
 """Run the ```python blocks of a page at build time; a block that raises fails the build.
 
 A page opts in with ``execute: true`` in its front matter. Its blocks run in order in one
-namespace, in a fresh temporary working directory (files they write go there), each with its
-printed output shown right below it. A block fenced as ```python {.no-run} is shown only.
+namespace, in a fresh temporary working directory (files they write go there; on a page with
+``flexwing: cli-output`` lines, the directory those command lines ran in, so that a block can
+read what a command wrote), each with its printed output shown right below it. A block fenced as ```python {.no-run} is shown only.
 """
 
 from __future__ import annotations
@@ -25,14 +26,16 @@ class ExampleError(RuntimeError):
     """An example of the documentation raised: the build fails with its traceback."""
 
 
-def run_page(markdown: str, where: str) -> tuple[str, float]:
-    """The page with each block's output after it, and the seconds it took."""
+def run_page(markdown: str, where: str, workdir: str | None = None) -> tuple[str, float]:
+    """The page with each block's output after it, and the seconds it took; the blocks run in
+    ``workdir`` (default: a temporary directory of their own)."""
     namespace: dict = {"__name__": "__docs__"}
     out: list[str] = []
     pos = 0
     start = time.perf_counter()
     here = os.getcwd()
-    with tempfile.TemporaryDirectory(prefix="flexwing-docs-") as tmp:
+    with contextlib.ExitStack() as stack:
+        tmp = workdir or stack.enter_context(tempfile.TemporaryDirectory(prefix="flexwing-docs-"))
         os.chdir(tmp)
         try:
             for number, m in enumerate(BLOCK.finditer(markdown), 1):

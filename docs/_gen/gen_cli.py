@@ -7,6 +7,7 @@ objects at build time: a changed option shows up at the next build.
 
 from __future__ import annotations
 
+import json
 import os
 import shlex
 
@@ -126,9 +127,44 @@ def plot_kinds() -> str:
     return table(["--kind", "input", "what it draws"], body)
 
 
+JSON_TOOL = ["|", "python", "-m", "json.tool"]  # a --json line, shown indented
+
+
+def command_line(args: list[str], width: int = 88) -> str:
+    """``$ flexwing ARGS`` as one shell command, broken before an option (with `` \\``) where
+    it would be wider than ``width``: each option stays with its value, so every line of the
+    block can be read and the whole pasted into a shell."""
+    pipe = args[-len(JSON_TOOL):] == JSON_TOOL
+    if pipe:
+        args = args[:-len(JSON_TOOL)]
+    words: list[str] = []
+    for arg in args:
+        quoted = shlex.quote(arg)
+        if words and words[-1].split()[-1].startswith("-") and not arg.startswith("-") \
+                and "=" not in words[-1].split()[-1]:
+            words[-1] += " " + quoted  # an option's value stays with it
+        else:
+            words.append(quoted)
+    if pipe:
+        words.append(" ".join(JSON_TOOL))
+    lines, line = [], "$ flexwing"
+    for word in words:
+        if len(line) + 1 + len(word) > width and line.strip() != "$ flexwing":
+            lines.append(line + " \\")
+            line = "      " + word
+        else:
+            line += " " + word
+    return "\n".join(lines + [line])
+
+
 class Session:
     """Runs ``flexwing ...`` command lines for one page in one working directory, so that a
-    later command can read what an earlier one wrote."""
+    later command can read what an earlier one wrote (and the page's executed Python blocks,
+    which run after its command lines, in the same directory).
+
+    A line may start with ``exit=N`` (the exit status it must have; default 0) and may end
+    with ``| python -m json.tool``: its ``--json`` object is then shown indented, as that
+    pipe prints it."""
 
     def __init__(self, workdir: str):
         self.workdir = workdir
@@ -138,6 +174,9 @@ class Session:
         expect = 0
         if args and args[0].startswith("exit="):
             expect = int(args.pop(0)[5:])
+        pipe = args[-len(JSON_TOOL):] == JSON_TOOL
+        if pipe:
+            del args[-len(JSON_TOOL):]
         here = os.getcwd()
         os.chdir(self.workdir)
         try:
@@ -156,6 +195,9 @@ class Session:
         # progress bar
         err = [ln for ln in (res.stderr or "").splitlines() if ln.startswith("flexwing:")]
         text = res.stdout.rstrip("\n")
+        if pipe:
+            text = json.dumps(json.loads(text), indent=4)  # what json.tool prints
         if err:
             text = (text + "\n" if text else "") + "\n".join(err)
-        return fence(f"$ flexwing {shlex.join(args)}\n{text}", "console")
+        shown = command_line(args + (JSON_TOOL if pipe else []))
+        return fence(f"{shown}\n{text}", "console")

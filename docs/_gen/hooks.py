@@ -48,6 +48,10 @@ import includes  # noqa: E402
 
 log = logging.getLogger("mkdocs.hooks.flexwing")
 DIRECTIVE = re.compile(r"^<!-- flexwing: (?P<name>[\w-]+)(?P<args>[^\n]*?) -->[ \t]*$", re.M)
+# the one directive that may stand inside a sentence ("This is flexwing <!-- ... -->.")
+INLINE = re.compile(r"<!-- flexwing: version -->")
+LEFTOVER = re.compile(r"<!-- flexwing:[^\n]*?-->")
+CODE = re.compile(r"^(`{3,}|~{3,}).*?^\1[ \t]*$|`[^`\n]+`", re.M | re.S)
 CITED_TEST = re.compile(r"tests/(?P<file>[\w/]+\.py)::(?P<name>\w+)")
 
 _state: dict = {}
@@ -119,10 +123,14 @@ def _directive(name: str, args: list[str], page, config, session) -> str:
         rel = os.path.relpath(figure.path, page_dir or ".")
         return text.replace(f"]({figure.path})", f"]({rel})")
     if name == "version":
-        import flexwing
-
-        return flexwing.__version__
+        return _version()
     raise KeyError(f"unknown directive {name!r}")
+
+
+def _version() -> str:
+    import flexwing
+
+    return flexwing.__version__
 
 
 def on_page_markdown(markdown, page, config, files):
@@ -145,23 +153,31 @@ def on_page_markdown(markdown, page, config, files):
     t0 = time.perf_counter()
     try:
         markdown = DIRECTIVE.sub(replace, markdown)
+        markdown = INLINE.sub(lambda m: _version(), markdown)
+        # a directive that is not a line of its own (or is misspelt) would stay an invisible
+        # HTML comment, leaving a gap in the sentence: that fails the build instead
+        left = LEFTOVER.findall(CODE.sub("", markdown))
+        if left:
+            raise PluginError(f"{where}: directives left unexpanded (a directive other than "
+                              f"`version` must be a line of its own): {', '.join(left)}")
+        for m in CITED_TEST.finditer(markdown):
+            path = ROOT / "tests" / m.group("file")
+            if not path.exists() or not re.search(rf"^\s*def {m.group('name')}\(",
+                                                  path.read_text(encoding="utf-8"), re.M):
+                raise PluginError(f"{where} cites {m.group(0)}, which does not exist")
+        # in a table the file is in the heading: the test's name is enough
+        markdown = re.sub(r"^\|.*$", lambda row: re.sub(
+            r"`tests/[\w/]+\.py::(\w+)`", r"`\1`", row.group(0)), markdown, flags=re.M)
+        if page.meta.get("execute"):
+            try:
+                markdown, seconds = execute.run_page(
+                    markdown, where, workdir=session().workdir if workdir else None)
+            except execute.ExampleError as exc:
+                raise PluginError(str(exc)) from None
+            _state["timings"][f"examples {page.file.src_uri}"] = seconds
     finally:
         for w in workdir:
             w.cleanup()
-    for m in CITED_TEST.finditer(markdown):
-        path = ROOT / "tests" / m.group("file")
-        if not path.exists() or not re.search(rf"^\s*def {m.group('name')}\(",
-                                              path.read_text(encoding="utf-8"), re.M):
-            raise PluginError(f"{where} cites {m.group(0)}, which does not exist")
-    # in a table the file is in the heading: the test's name is enough
-    markdown = re.sub(r"^\|.*$", lambda row: re.sub(
-        r"`tests/[\w/]+\.py::(\w+)`", r"`\1`", row.group(0)), markdown, flags=re.M)
-    if page.meta.get("execute"):
-        try:
-            markdown, seconds = execute.run_page(markdown, where)
-        except execute.ExampleError as exc:
-            raise PluginError(str(exc)) from None
-        _state["timings"][f"examples {page.file.src_uri}"] = seconds
     _state["timings"][page.file.src_uri] = time.perf_counter() - t0
     return markdown
 
