@@ -123,3 +123,216 @@ def test_generated_figures_and_executed_examples(site):
         assert html.count(">output<") >= 3, page  # the outputs of the blocks are shown
     api = _text(site / "api" / "wing" / "index.html")
     assert "WingModel" in api and re.search(r"inner_length", api)
+
+
+# --- the site works offline -------------------------------------------------------------------
+
+KATEX = ROOT / "docs" / "vendor" / "katex"
+REMOTE = re.compile(r"^(?:[a-z][a-z0-9+.-]*:)?//", re.I)  # http://, https://, //host, ...
+# what a page makes the browser fetch by itself: scripts, styles, fonts, images, frames (a
+# <link> but rel="canonical" or "alternate", which name a page and fetch nothing)
+FETCHED = re.compile(r"<(?:script|img|iframe|source|audio|video|embed)\b[^>]*?\bsrc=[\"']([^\"']+)"
+                     r"|<link\b(?![^>]*\brel=[\"'](?:canonical|alternate))[^>]*?\bhref=[\"']"
+                     r"([^\"']+)", re.I)
+CSS_URL = re.compile(r"url\(\s*[\"']?([^\"')]+)[\"']?\s*\)|@import\s+[\"']([^\"']+)", re.I)
+
+
+def _mkdocs_yml() -> dict:
+    import yaml  # a dependency of mkdocs and of dask (the test extra)
+
+    return yaml.safe_load((ROOT / "mkdocs.yml").read_text(encoding="utf-8"))
+
+
+def test_mkdocs_yml_loads_no_script_or_style_from_the_network():
+    """Without mkdocs: every extra script and style sheet is a file of docs/, the math renderer
+    is the bundled KaTeX (its licence beside it) and the theme does not fetch Google Fonts."""
+    config = _mkdocs_yml()
+    assert config["theme"].get("font") is False, "theme: font: false (no Google Fonts)"
+    assets = [a if isinstance(a, str) else a["path"]
+              for key in ("extra_javascript", "extra_css") for a in config.get(key, [])]
+    remote = [a for a in assets if REMOTE.match(a)]
+    assert not remote, f"mkdocs.yml loads these from the network: {remote}"
+    for asset in assets:
+        assert (ROOT / "docs" / asset).is_file(), asset
+    for name in ("katex.min.js", "katex.min.css"):
+        assert f"vendor/katex/{name}" in assets, name
+    assert "MIT License" in (KATEX / "LICENSE").read_text(encoding="utf-8")
+
+
+def test_site_loads_nothing_from_the_network(site):
+    """Every page of the built site fetches its scripts, styles, fonts and images from the
+    site itself; the bundled KaTeX and every font its style sheet names are in the site."""
+    pages = sorted(site.rglob("*.html"))
+    assert len(pages) > 30
+    for page in pages:
+        html = _text(page)
+        for m in FETCHED.finditer(html):
+            url = m.group(1) or m.group(2)
+            assert not REMOTE.match(url), (page.relative_to(site), m.group(0))
+        assert 'class="mermaid"' not in html  # Material would fetch mermaid from unpkg
+        if 'class="arithmatex"' in html:
+            for name in ("vendor/katex/katex.min.js", "javascripts/katex.js",
+                         "vendor/katex/katex.min.css"):
+                assert name in html, (page.relative_to(site), name)
+    css = site / "vendor" / "katex" / "katex.min.css"
+    fonts = [m.group(1) for m in CSS_URL.finditer(_text(css)) if m.group(1)]
+    assert len(fonts) == 20, fonts
+    for font in fonts:
+        assert not REMOTE.match(font) and (css.parent / font).is_file(), font
+    for name in ("katex.min.js", "LICENSE"):
+        assert (site / "vendor" / "katex" / name).is_file(), name
+    for sheet in site.rglob("*.css"):  # no @import or url() of another host anywhere
+        for m in CSS_URL.finditer(_text(sheet)):
+            url = m.group(1) or m.group(2)
+            assert not REMOTE.match(url), (sheet, url)
+
+
+def _formulas(site: Path) -> list[tuple[str, str, bool]]:
+    """(page, TeX, display) of every formula that pymdownx.arithmatex left in the site."""
+    import html as htmllib
+
+    out = []
+    for page in sorted(site.rglob("*.html")):
+        for m in re.finditer(r'<(span|div) class="arithmatex">(.*?)</\1>', _text(page), re.S):
+            tex = htmllib.unescape(m.group(2)).strip()
+            display = tex.startswith("\\[")
+            assert tex[:2] in ("\\(", "\\[") and tex[-2:] in ("\\)", "\\]"), tex
+            out.append((str(page.relative_to(site)), tex[2:-2], display))
+    return out
+
+
+def test_every_formula_renders_with_the_bundled_katex(site):
+    """Every formula of every page is typeset by the bundled katex.min.js with errors raised
+    (an unsupported command, a missing brace) and strict LaTeX checks reported (node.js runs
+    it; without node the test is skipped: the browser test below checks the same pages)."""
+    import json
+    import shutil
+
+    node = shutil.which("node") or shutil.which("nodejs")
+    if node is None:
+        pytest.skip("no node.js to run the bundled KaTeX (the browser test checks the pages)")
+    formulas = _formulas(site)
+    assert len(formulas) >= 90  # the physics page's
+    script = r"""
+const katex = require(process.argv[1]);
+const problems = [];
+for (const [page, tex, display] of JSON.parse(require("fs").readFileSync(0, "utf8"))) {
+  try {
+    katex.renderToString(tex, {displayMode: display, throwOnError: true,
+      strict: (code, msg) => { problems.push(`${page}: ${tex}: strict ${code}: ${msg}`); return "ignore"; }});
+  } catch (e) { problems.push(`${page}: ${tex}: ${e.message}`); }
+}
+console.log(JSON.stringify(problems));
+"""
+    res = subprocess.run([node, "-e", script, str(KATEX / "katex.min.js")],
+                         input=json.dumps(formulas), capture_output=True, text=True, timeout=120)
+    assert res.returncode == 0, res.stderr
+    problems = json.loads(res.stdout)
+    assert not problems, "\n".join(problems)
+
+
+@pytest.fixture(scope="module")
+def offline_browser():
+    """Headless chromium (as in test_report_browser.py) that can reach 127.0.0.1 only."""
+    browsers = ("chromium", "chromium-browser", "google-chrome", "google-chrome-stable")
+    missing = []
+    try:
+        import selenium  # noqa: F401
+    except ImportError:
+        missing.append("the selenium package (pip install -e '.[test]')")
+    import shutil
+
+    browser = next((p for p in map(shutil.which, browsers) if p), None)
+    driver = shutil.which("chromedriver")
+    if browser is None:
+        missing.append("a chromium binary (Debian: apt-get install chromium)")
+    if driver is None:
+        missing.append("chromedriver (Debian: apt-get install chromium-driver)")
+    if missing:
+        message = "no headless browser for the docs' math: missing " + "; ".join(missing)
+        if IN_CI:
+            pytest.fail(message + " (CI=true: this test must run in CI, not be skipped)",
+                        pytrace=False)
+        pytest.skip(message)
+    from selenium import webdriver
+    from selenium.webdriver.chrome.options import Options
+    from selenium.webdriver.chrome.service import Service
+
+    options = Options()
+    options.binary_location = browser
+    for arg in ("--headless=new", "--no-sandbox", "--disable-gpu", "--disable-dev-shm-usage",
+                "--window-size=1280,900", "--force-device-scale-factor=1", "--no-first-run",
+                "--disable-extensions", "--host-resolver-rules=MAP * ~NOTFOUND, EXCLUDE 127.0.0.1"):
+        options.add_argument(arg)
+    options.set_capability("goog:loggingPrefs", {"browser": "ALL"})
+    chrome = webdriver.Chrome(service=Service(executable_path=driver), options=options)
+    yield chrome
+    chrome.quit()
+
+
+@pytest.fixture(scope="module")
+def served(site):
+    """The built site over HTTP on 127.0.0.1 (as ``mkdocs serve`` or any static server)."""
+    import functools
+    import http.server
+    import threading
+
+    handler = functools.partial(http.server.SimpleHTTPRequestHandler, directory=str(site))
+    handler.log_message = lambda *a, **k: None
+    server = http.server.ThreadingHTTPServer(("127.0.0.1", 0), handler)
+    thread = threading.Thread(target=server.serve_forever, daemon=True)
+    thread.start()
+    yield f"http://127.0.0.1:{server.server_address[1]}/"
+    server.shutdown()
+    server.server_close()
+
+
+def test_math_typesets_offline_in_a_browser(site, served, offline_browser):
+    """Each page with math, in headless chromium that can reach no host but the local server:
+    every formula is typeset by KaTeX (none left as TeX, none in KaTeX's red error form), its
+    fonts are loaded, nothing came from another host and the console has no error."""
+    from selenium.webdriver.support.ui import WebDriverWait
+
+    pages = sorted({page for page, _, _ in _formulas(site)})
+    assert "physics/index.html" in pages
+    for page in pages:
+        expected = sum(1 for p, _, _ in _formulas(site) if p == page)
+        offline_browser.get(served + page)
+        WebDriverWait(offline_browser, 30).until(lambda d: d.execute_script(
+            "return document.readyState === 'complete' && "
+            "document.querySelectorAll('.arithmatex:not([data-katex])').length === 0"),
+            message=f"{page}: formulas left untypeset (docs/javascripts/katex.js marks each)")
+        state = offline_browser.execute_async_script("""
+            const done = arguments[arguments.length - 1];
+            document.fonts.ready.then(() => done({
+              math: document.querySelectorAll('.arithmatex').length,
+              typeset: document.querySelectorAll('.arithmatex[data-katex="ok"] > .katex, '
+                                                 + '.arithmatex[data-katex="ok"] > .katex-display')
+                               .length,
+              errors: Array.from(document.querySelectorAll('.arithmatex[data-katex="error"]'))
+                           .map(e => e.title),
+              loaded_fonts: Array.from(document.fonts).filter(f => f.status === 'loaded')
+                                 .map(f => f.family),
+              resources: performance.getEntriesByType('resource').map(r => r.name)}));
+        """)
+        assert not state["errors"], (page, state["errors"])
+        assert state["math"] == state["typeset"] == expected, (page, state["math"],
+                                                               state["typeset"], expected)
+        assert {"KaTeX_Main", "KaTeX_Math"} <= set(state["loaded_fonts"]), (page, state)
+        foreign = [r for r in state["resources"] if not r.startswith(served)]
+        assert not foreign, (page, foreign)
+        severe = [e for e in offline_browser.get_log("browser") if e.get("level") == "SEVERE"]
+        assert not severe, (page, severe)
+
+
+def test_readme_test_command_installs_the_docs_extra_and_ci_runs_it_verbatim():
+    """The README's test command installs the docs extra (so this file's tests run, not skip),
+    and .ci/run's last command is that line, character for character."""
+    readme = (ROOT / "README.md").read_text(encoding="utf-8")
+    section = readme.split("## Two commands", 1)[1].split("\n## ", 1)[0]
+    commands = re.findall(r"```bash\n(.*?)\n```", section, re.S)
+    (test_command,) = [c for c in commands if "pytest" in c]
+    assert '".[test,docs]"' in test_command, test_command
+    ci = [line for line in (ROOT / ".ci" / "run").read_text(encoding="utf-8").splitlines()
+          if line.strip() and not line.lstrip().startswith("#")]
+    assert ci[-1] == test_command
