@@ -191,6 +191,8 @@ def run_maps(ratios, speeds, figure: Path, cycle_figure: Path) -> list[dict]:
 
 
 def _maps_figure(flex, stf, ratios, speeds, f1, out: Path) -> None:
+    """The four maps on a 2 x 2 grid, one legend under them: drawn to be read at the width of
+    a documentation page (about 700 px), where the figure is shown at half its pixels."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -200,31 +202,44 @@ def _maps_figure(flex, stf, ratios, speeds, f1, out: Path) -> None:
     from flexwing.plots.run import STYLE
 
     colors = plt.get_cmap("viridis")(np.linspace(0.0, 0.85, len(speeds)))
-    with plt.rc_context(STYLE):
-        fig, axes = plt.subplots(1, 4, figsize=(15, 4.2))
-        for name, ax, label in (("lift", axes[0], "mean lift [N]"),
-                                ("thrust", axes[1], "mean thrust [N]"),
-                                ("power", axes[2], "mean positive actuator power [W]"),
-                                ("efficiency", axes[3], "propulsive efficiency")):
+    style = {**STYLE, "font.size": 12, "axes.titlesize": 12.5, "axes.labelsize": 12,
+             "legend.fontsize": 11.5, "xtick.labelsize": 11, "ytick.labelsize": 11}
+    with plt.rc_context(style):
+        fig, axes = plt.subplots(2, 2, figsize=(8.5, 7.6), sharex=True)
+        for name, ax, label in (("lift", axes[0, 0], "mean lift [N]"),
+                                ("thrust", axes[0, 1], "mean thrust [N]"),
+                                ("power", axes[1, 0], "mean positive actuator power [W]"),
+                                ("efficiency", axes[1, 1], "propulsive efficiency")):
             for u, c in zip(speeds, colors):
-                ax.plot(ratios, [flex[(r, u)][name] for r in ratios], color=c, lw=1.6,
-                        marker="o", ms=4)
-                ax.plot(ratios, [stf[(r, u)][name] for r in ratios], color=c, lw=1.1,
-                        ls=(0, (4, 3)), marker="s", ms=3, mfc="white")
-            ax.axhline(0.0, color="0.5", lw=0.6)
-            ax.set_xlabel(r"$f_F/f_1$" + f"  ($f_1$ = {f1:.3f} Hz)")
-            ax.set_ylabel(label)
-        axes[2].set_yscale("log")
-        handles = [Line2D([], [], color=c, lw=1.6, label=f"U = {u:g} m/s")
-                   for u, c in zip(speeds, colors)]
-        handles += [Line2D([], [], color="0.3", lw=1.6, marker="o", ms=4, label="flexible"),
-                    Line2D([], [], color="0.3", lw=1.1, ls=(0, (4, 3)), marker="s", ms=3,
-                           mfc="white", label="rigid (Eqs. 1-2)")]
-        axes[3].legend(handles=handles, loc="upper left", bbox_to_anchor=(1.02, 1.0),
-                       frameon=False)
-        fig.suptitle(f"Model 1 wing, chord {CHORD} m, incidence 5°, dynamic twist 10° at the "
-                     "tip (lead 90°), amplitude 25°: one wing, last 2 cycles")
-        fig.tight_layout()
+                ax.plot(ratios, [flex[(r, u)][name] for r in ratios], color=c, lw=2.0,
+                        marker="o", ms=5)
+                ax.plot(ratios, [stf[(r, u)][name] for r in ratios], color=c, lw=1.3,
+                        ls=(0, (4, 2.5)), marker="s", ms=4.5, mfc="white")
+            if name != "power":  # drawn on a log scale
+                ax.axhline(0.0, color="0.5", lw=0.6)
+            ax.set_title(label)
+            ax.set_xticks(ratios)
+        for ax in axes[1]:
+            ax.set_xlabel(r"$f_F/f_1$")
+        axes[1, 0].set_yscale("log")
+        power_ticks = [t for t in (1, 2, 5, 10, 20, 50, 100, 200, 500, 1000, 2000)
+                       if min(r["power"] for r in (*flex.values(), *stf.values())) / 1.5 <= t
+                       <= 1.5 * max(r["power"] for r in (*flex.values(), *stf.values()))]
+        axes[1, 0].set_yticks(power_ticks, [f"{t:g}" for t in power_ticks])
+        axes[1, 0].minorticks_off()
+        speed_handles = [Line2D([], [], color=c, lw=2.0, label=f"U = {u:g} m/s")
+                         for u, c in zip(speeds, colors)]
+        style_handles = [Line2D([], [], color="0.3", lw=2.0, marker="o", ms=5, label="flexible"),
+                         Line2D([], [], color="0.3", lw=1.3, ls=(0, (4, 2.5)), marker="s",
+                                ms=4.5, mfc="white", label="rigid (Eqs. 1-2)")]
+        fig.suptitle(f"Model 1 wing ($f_1$ = {f1:.3f} Hz) in air, 25° flapping: chord {CHORD} m, "
+                     "incidence 5°,\ndynamic twist 10° at the tip (lead 90°); one wing, means "
+                     "over the last 2 cycles", fontsize=12.5)
+        fig.tight_layout(rect=(0.0, 0.085, 1.0, 1.0))
+        fig.legend(handles=speed_handles, loc="lower center", ncol=len(speeds), frameon=False,
+                   bbox_to_anchor=(0.5, 0.035), columnspacing=1.2, handlelength=1.8)
+        fig.legend(handles=style_handles, loc="lower center", ncol=2, frameon=False,
+                   bbox_to_anchor=(0.5, 0.0), columnspacing=2.0, handlelength=2.6)
         out.parent.mkdir(parents=True, exist_ok=True)
         fig.savefig(out, bbox_inches="tight")
         plt.close(fig)

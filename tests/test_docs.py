@@ -336,3 +336,15 @@ def test_readme_test_command_installs_the_docs_extra_and_ci_runs_it_verbatim():
     ci = [line for line in (ROOT / ".ci" / "run").read_text(encoding="utf-8").splitlines()
           if line.strip() and not line.lstrip().startswith("#")]
     assert ci[-1] == test_command
+
+
+def test_design_map_figure_is_drawn_for_the_page_width():
+    """docs/figures/aero_maps.png (benchmarks/aero_maps.py) is shown in a column of about
+    690 px: drawn at most twice that wide (2 x 2 panels, 11 pt ticks), its labels stay at
+    12 px or more; the four panels in a row of 2231 px were shrunk to 6 px text."""
+    import struct
+
+    head = (ROOT / "docs" / "figures" / "aero_maps.png").read_bytes()[:24]
+    assert head[:8] == b"\x89PNG\r\n\x1a\n"
+    width, height = struct.unpack(">II", head[16:24])
+    assert width <= 1400 and height >= 0.7 * width, (width, height)
