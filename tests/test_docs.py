@@ -125,6 +125,32 @@ def test_generated_figures_and_executed_examples(site):
     assert "WingModel" in api and re.search(r"inner_length", api)
 
 
+def test_index_gives_the_version_and_leads_with_a_designers_tasks(site):
+    """The home page says which version it documents (no directive left as an invisible
+    comment anywhere), starts with the designer's tasks, each with the output of its command
+    run at build time, and calls the inner wing neither massless nor weightless; no page
+    has a table with an empty header cell."""
+    import flexwing
+
+    html = _text(site / "index.html")
+    assert f"This is the documentation of flexwing {flexwing.__version__}." in re.sub(
+        r"\s+", " ", re.sub(r"<[^>]+>", "", html))
+    headings = re.findall(r"<h([23]) id=\"([^\"]+)\"", html)
+    assert headings[0] == ("2", "what-a-designer-does"), headings
+    tasks = [h for level, h in headings if level == "3"]
+    assert len(tasks) == 5, tasks
+    for task, word in zip(tasks, ("air", "damp", "tip-mass", "crf", "sweep")):
+        assert word in task, (task, word)
+    for key in ("mean_thrust", "propulsive_efficiency", "energy_dissipated", "f1 = 4.1",
+                "final_tip_amplitude", "6 ok, 0 failed", "largest"):
+        assert key in html, key
+    assert "massless" not in html
+    for page in site.rglob("*.html"):
+        text = _text(page)
+        assert "<!-- flexwing:" not in text, page.relative_to(site)
+        assert not re.search(r"<th[^>]*>\s*</th>", text), page.relative_to(site)
+
+
 # --- the site works offline -------------------------------------------------------------------
 
 KATEX = ROOT / "docs" / "vendor" / "katex"

@@ -78,7 +78,8 @@ def options_table(name: str) -> str:
         body.append([label, kind, _default(param, ctx), ", ".join(notes),
                      cell(helptext)])
     body.append([code("-h") + ", " + code("--help"), "flag", "", "", "show the help and exit"])
-    return table(["argument / option", "value", "default", "", "description"], body)
+    return table(["argument / option", "value", "default", "notes", "description"],
+                 body)
 
 
 def help_text(name: str) -> str:
