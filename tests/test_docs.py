@@ -6,6 +6,12 @@ the pydantic schema, the convergence figures, the examples (a block that raises 
 build) and the checks that every command has its page and every cited test exists. It needs
 the ``docs`` extra (``pip install -e ".[docs]"``); without it the test is skipped with the
 reason, except under ``CI=true`` (``.ci/run`` installs the extra), where it fails.
+
+The site works offline: nothing in mkdocs.yml or in the built pages is fetched from another
+host, the math is typeset by the KaTeX bundled in docs/vendor/katex/ (every formula checked
+under node.js where there is one, and in headless chromium that can reach no host but the
+local server: skipped without a browser, failed under ``CI=true`` as in
+test_report_browser.py).
 """
 
 from __future__ import annotations

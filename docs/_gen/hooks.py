@@ -8,7 +8,10 @@ drift from them:
   integrators, formulations and elastic models, the presets, sections of the README and of
   benchmarks/README.md, the outputs of ``flexwing`` command lines, and the convergence
   figures of the validation page (computed here, written into the site as SVG);
-* the ```python blocks of pages with ``execute: true`` run, their output shown (execute.py);
+* ``<!-- flexwing: version -->`` may also stand inside a sentence; a directive left
+  unexpanded (not on a line of its own, misspelt) fails the build rather than leave a gap;
+* the ```python blocks of pages with ``execute: true`` run, their output shown (execute.py),
+  in the working directory of the page's ``cli-output`` command lines;
 * every ``tests/FILE.py::test_name`` cited on a page must exist;
 * every command of ``flexwing`` must have its page ``cli/NAME.md``.
 
