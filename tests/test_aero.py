@@ -101,6 +101,7 @@ def test_separated_branch_at_hover_is_cross_flow_drag():
 # --- the wing: steady limit, tangents, energy balance ---------------------------------------
 
 
+@pytest.mark.slow
 def test_steady_lift_of_a_wing_at_incidence_is_the_aspect_ratio_corrected_slope():
     """No flapping, uniform small incidence: L = 1/2 rho U^2 S 2 pi AR/(2 + AR) alpha (the
     strip theory's lift with Jones' aspect-ratio correction), to 1e-6."""
@@ -183,6 +184,7 @@ def flapping_run():
     return fw.simulate("model-1", overrides=sets)
 
 
+@pytest.mark.slow
 def test_actuator_work_balances_energy_and_work_on_the_air(flapping_run):
     """To the trapezoid rule on the 2 ms samples (stall switches make the powers jump): the
     residual is 6e-4 of the work at rtol 1e-6 and 8e-4 at rtol 1e-7."""
@@ -215,6 +217,7 @@ def test_aero_settings_are_validated():
             fw.WingModel(elements=2), 1.0, None)
 
 
+@pytest.mark.slow
 def test_free_decay_in_forward_flight_decays_at_the_aeroelastic_eigenvalue():
     """The flapping stopped, the first mode released at small amplitude in a 3 m/s flow: the
     identified damping ratio and frequency are those of the complex eigenvalue of the
@@ -339,6 +342,7 @@ def test_both_formulations_agree_with_aerodynamics():
     assert np.abs(lifts[0] - lifts[1]).max() < 1e-4 * np.abs(lifts[0]).max()
 
 
+@pytest.mark.slow
 def test_modes_in_air_report_the_aerodynamic_damping():
     """``flexwing modes`` with ``[aero]``: the aeroelastic modes of the wing in forward flight
     (the flapping stopped). The attached flow's damping is ``1/2 rho U 2 pi c AR/(2+AR)`` per

@@ -108,6 +108,7 @@ def test_energy_drift():
     assert math.isnan(an.energy_drift(synthetic())["relative_drift"])
 
 
+@pytest.mark.slow
 def test_rigid_tip_of_a_real_run_is_the_analytical_value():
     """Eq. 1: the rigid tip reaches (L_i + L_o) sin a_F = 0.7607 m; normalised, exactly 1."""
     import flexwing as fw

@@ -49,6 +49,7 @@ def dissipation(wing, damping, e, ed, t=0.0, program=None):
 # --- modal ratios ---------------------------------------------------------------------------
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("elastic", ELASTIC)
 def test_rayleigh_ratios_from_complex_eigenvalues(elastic):
     """zeta_n = alpha / (2 omega_n) + beta omega_n / 2 for the first three bending modes."""
@@ -100,6 +101,7 @@ DAMPINGS = [DampingModel("rayleigh", 0.7, 2e-3),
             DampingModel("viscoelastic", axial_retardation=1e-3, bending_retardation=3e-3)]
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("elastic", ELASTIC)
 @pytest.mark.parametrize("damping", DAMPINGS, ids=["rayleigh", "viscoelastic"])
 def test_jacobians_against_finite_differences(elastic, damping):
@@ -131,6 +133,7 @@ def test_jacobians_against_finite_differences(elastic, damping):
         assert np.abs(num - jac).max() < 1e-6 * ref, (which, np.abs(num - jac).max() / ref)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("elastic", ELASTIC)
 @pytest.mark.parametrize("damping", DAMPINGS, ids=["rayleigh", "viscoelastic"])
 def test_dissipation_is_never_negative(elastic, damping):
@@ -320,6 +323,7 @@ def free_decay(elastic, damping, amplitude=1e-3, periods=12, elements=5, tip_for
      (lambda w: DampingModel.viscoelastic_ratio(0.015, w[0]), 0.015)],
     ids=["rayleigh", "viscoelastic"],
 )
+@pytest.mark.slow
 def test_free_decay_of_the_first_mode(elastic, make, zeta):
     """Identified from the tip's free decay: the configured ratio within 1 %, the damped
     frequency f1 sqrt(1 - zeta^2) within 0.1 %."""
@@ -335,6 +339,7 @@ def test_free_decay_of_the_first_mode(elastic, make, zeta):
                                      DampingModel("viscoelastic", axial_retardation=1e-4,
                                                   bending_retardation=2e-3)],
                          ids=["rayleigh", "viscoelastic"])
+@pytest.mark.slow
 def test_energy_decreases_in_large_free_vibration(elastic, damping):
     """Released from a large static deflection (tip load 30 N: the tip 0.3 m down): the
     mechanical energy never increases, the dissipation is >= 0 at every sample, and energy +

@@ -26,6 +26,8 @@ from pathlib import Path
 
 import pytest
 
+#: the fast lane (pytest -m "not slow") leaves these out: the site is built (mkdocs) and read in a browser
+pytestmark = pytest.mark.slow
 ROOT = Path(__file__).resolve().parents[1]
 IN_CI = os.environ.get("CI", "").strip().lower() in ("1", "true", "yes")
 NEEDED = {"mkdocs": "mkdocs", "material": "mkdocs-material",

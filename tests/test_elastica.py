@@ -32,6 +32,7 @@ def tip_error(wing, ref, **loads) -> float:
     return float(np.hypot(sol.tip_x - ref.tip_x, sol.tip_y - ref.tip_y))
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("load", [1.0, 3.0, 10.0])
 def test_tip_load_converges_to_reissner(load):
     p = load * EI / L**2
@@ -45,6 +46,7 @@ def test_tip_load_converges_to_reissner(load):
         assert errors[-1] < 1e-6
 
 
+@pytest.mark.slow
 def test_gauss_rule_is_deliberate():
     """3 Gauss points integrate the linearised element exactly (axial integrand of degree 4,
     bending of degree 2) and lock less than 5 on coarse meshes; both converge alike."""
@@ -57,6 +59,7 @@ def test_gauss_rule_is_deliberate():
     assert WingModel().gauss_points == 3
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("q_l3_ei", [3.0, 10.0])
 def test_distributed_load_converges_to_reissner(q_l3_ei):
     """Gravity as the distributed dead load: q = rho A g."""

@@ -108,6 +108,7 @@ def test_static_initial_state_starts_without_the_drop():
     assert ys[0] == pytest.approx(yd.mean(), rel=0.05)
 
 
+@pytest.mark.slow
 def test_statics_cli_reproduces_the_extensible_elastica(tmp_path):
     e_mod, b, length = 2.07e11, 0.1, 2.0
     ei, ea = e_mod * b**4 / 12, e_mod * b * b

@@ -73,6 +73,7 @@ def read_only(folder: Path, on: bool = True) -> None:
         p.chmod(mode & ~(stat.S_IWUSR | stat.S_IWGRP | stat.S_IWOTH) if on else mode | stat.S_IWUSR)
 
 
+@pytest.mark.slow
 def test_an_edited_callee_in_another_file_is_never_run_stale(copy, tmp_path):
     pkg, env = copy
     first = probe(env, tmp_path)

@@ -68,6 +68,7 @@ def test_point_a_follows_the_joint(model1_both):
     assert np.allclose(ds.y.sel(point="A"), li * np.sin(ds.theta), atol=1e-12)
 
 
+@pytest.mark.slow
 def test_default_accuracy_model1_against_converged_reference(model1_both):
     """Issue 4: default settings within 1e-4 m of a converged reference (shortened run)."""
     ref = fw.simulate(
@@ -169,6 +170,7 @@ def test_points_of_interest_between_nodes():
     assert np.allclose(straight[:, 0], expect) and np.allclose(straight[:, 1], 0.0)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("integrator", ["radau5", "sdirk4", "dopri5"])
 def test_progress_chunks_do_not_change_the_result(integrator):
     """The CLI integrates in chunks (for its progress bar); the library in one call."""

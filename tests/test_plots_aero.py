@@ -24,6 +24,7 @@ def results(tmp_path_factory):
     return with_air, without
 
 
+@pytest.mark.slow
 def test_aero_plot_is_written(results, tmp_path):
     png = tmp_path / "aero.png"
     result = CliRunner().invoke(main, ["plot", str(results[0]), "--kind", "aero",

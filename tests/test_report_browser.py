@@ -23,6 +23,8 @@ from click.testing import CliRunner
 
 from flexwing.cli import main
 
+#: the fast lane (pytest -m "not slow") leaves these out: a headless browser loads the report
+pytestmark = pytest.mark.slow
 IN_CI = os.environ.get("CI", "").strip().lower() in ("1", "true", "yes")
 ARTIFACTS = Path(os.environ.get("FLEXWING_ARTIFACTS")
                  or Path(__file__).resolve().parents[1] / "reproduction" / "browser-test")

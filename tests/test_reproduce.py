@@ -65,6 +65,7 @@ def reduced(tmp_path_factory):
     return out, result.output
 
 
+@pytest.mark.slow
 def test_reduced_reproduce_writes_figures_summary_and_report(reduced):
     out, _ = reduced
     summary = json.loads((out / "summary.json").read_text())
@@ -282,6 +283,7 @@ def test_plot_svg(result_file, tmp_path):
     assert ET.parse(out).getroot().tag.endswith("svg")
 
 
+@pytest.mark.slow
 def test_animate_gif(result_file, tmp_path):
     from PIL import Image
 

@@ -81,6 +81,7 @@ def test_theta_is_c2_through_the_updates():
     assert np.abs(th).max() <= 0.03 + 1e-12 and np.all(np.diff(phi) > 0)
 
 
+@pytest.mark.slow
 def test_phase_tracking_finds_the_resonance():
     """Started 3 % below f1, the phase-locked loop settles where the deflection lags theta
     by 90 degrees (from the linear response)."""

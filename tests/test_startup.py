@@ -47,6 +47,7 @@ def test_import_pulls_in_no_heavy_package():
         assert not sorted(m for m in HEAVY if m in mods), f"{code} imports heavy packages"
 
 
+@pytest.mark.slow
 def test_run_without_out_imports_no_plotting_dask_zarr_or_netcdf():
     code = ("import sys\nfrom flexwing.cli import main\nsys.argv = ['flexwing', 'run', "
             "'model-1', '--t-end', '0.05', '--set', 'mesh.elements=3']\ntry:\n    main()\n"

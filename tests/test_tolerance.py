@@ -35,6 +35,7 @@ def run(overrides, rtol=None, **kw):
 @pytest.mark.parametrize("integrator", ["radau5", "sdirk4"])
 @pytest.mark.parametrize("damping", [[], ["damping.model=rayleigh", "damping.ratio=0.01"]],
                          ids=["undamped", "rayleigh"])
+@pytest.mark.slow
 def test_steps_grow_at_the_order_rate_down_to_1e_10(integrator, damping):
     """Three decades of rtol (1e-7 -> 1e-10) cost at most 2.5^3 = 15.6 times the steps.
     Measured (exact model, 0.5 s): radau5 238 -> 1935 (8.1x), sdirk4 308 -> 3627 (11.8x);
@@ -90,6 +91,7 @@ def balance(ds) -> float:
     return float(ds["actuator_work"].values[-1] - (e[-1] - e[0]) - air)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("case", [DAMPED, DAMPED_AIR], ids=["rayleigh", "rayleigh+air"])
 def test_integrated_outputs_at_the_default_tolerance(case):
     """Dissipated energy, actuator work and air work of a default run within 1 % of a

@@ -27,6 +27,7 @@ def run_json(*args):
     return json.loads(result.stdout), result.stderr
 
 
+@pytest.mark.slow
 def test_verify_flags_model_r_whose_converged_solution_diverges(tmp_path):
     out = tmp_path / "r.nc"
     data, err = run_json("model-R", "--t-end", 1.7, "--verify", "--out", out)
