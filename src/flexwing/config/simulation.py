@@ -16,12 +16,16 @@ from ..wing import ElasticModel, WingModel
 from .fields import Count, NonNegFloat, PositiveFloat, _Section, default_of
 
 
+#: The registry that each named choice of ``[simulation]`` is looked up in.
+_REGISTRIES = {"integrator": Integrator, "elastic": ElasticModel, "formulation": Formulation}
+
+
 class SimulationSection(_Section):
     t_end: PositiveFloat | None = Field(
         None, description="end time [s]; default: ramp + 5 cycles (RF: stop + 2 s)"
     )
     integrator: str = Field(DEFAULT_INTEGRATOR, description="one of the registered integrators")
-    dt: PositiveFloat | None = Field(None, description="fixed step [s] (rk6, rk4, sdirk4)")
+    dt: PositiveFloat | None = Field(None, description="fixed step [s] (rk6, rk4; optional for sdirk4, radau5)")
     rtol: PositiveFloat | None = Field(None, description="relative tolerance (adaptive)")
     atol: PositiveFloat | None = Field(None, description="absolute tolerance (adaptive)")
     formulation: str = Field(default_of(System, "formulation"),
@@ -55,21 +59,9 @@ class SimulationSection(_Section):
             )
         return self
 
-    @field_validator("integrator")
+    @field_validator("integrator", "elastic", "formulation")
     @classmethod
-    def _integrator(cls, v):
-        Integrator.get(v)
-        return v
-
-    @field_validator("elastic")
-    @classmethod
-    def _elastic(cls, v):
-        ElasticModel.get(v)
-        return v
-
-    @field_validator("formulation")
-    @classmethod
-    def _formulation(cls, v):
-        Formulation.get(v)
+    def _registered(cls, v, info):
+        _REGISTRIES[info.field_name].get(v)  # a ValueError naming the allowed values
         return v
 
