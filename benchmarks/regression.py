@@ -148,9 +148,9 @@ def _steady(fw, tight):
     for name, ov in STEADY.items():
         point = run_steady(prepare(fw.load_config("model-1", ov + tight)),
                            SteadyState(tolerance=1e-3, cycles=3, max_cycles=12))
-        yield f"steady__{name}", _series(point.ds)
+        yield f"steady__{name}", _series(point.window)
         yield f"steady__{name}__scalars", np.array(
-            [point.amplitude, float(point.cycles), point.t_end, *point.amplitudes])
+            [point.steady_tip_amplitude, float(point.cycles), point.t_end, *point.amplitudes])
 
 
 #: The groups of runs that ``store`` saves, by name (``--only``).
