@@ -17,7 +17,9 @@
 Any other suffix is refused with a :class:`ResultFileError` naming the allowed ones, before
 anything is written. Writes are atomic: the data go to a temporary file (or directory) in the
 target's folder, renamed onto the target on success and removed on failure, so the target is
-either the complete new result or what it was before. The final file gets the mode that the
+either the complete new result or what it was before; the temporaries of a writer killed
+during its write are removed by the next write of the same target
+(:mod:`flexwing.destinations`). The final file gets the mode that the
 umask gives a new file (the temporary is created with ``0o666``, ``0o777`` for a directory,
 and the kernel applies the umask), not ``mkstemp``'s ``0o600``.
 
@@ -41,6 +43,8 @@ from pathlib import Path
 
 import numpy as np
 import xarray as xr
+
+from .destinations import remove_stale_temporaries, temporary_name
 
 ENGINE = "h5netcdf"
 
@@ -76,6 +80,10 @@ _MAGIC = (
 
 class ResultFileError(ValueError):
     """A path that cannot be written or read as a flexwing result; the message says why."""
+
+
+class ResultWriteError(ResultFileError, OSError):
+    """The system refused a write (a full disk, a folder gone); named by the target."""
 
 
 # --- formats -----------------------------------------------------------------------------
@@ -125,10 +133,11 @@ def _zarr(what: str):
 
 
 def _temporary(path: Path, directory: bool) -> Path:
-    """A new, empty temporary file or directory next to ``path``, mode 0o666 / 0o777 less the
-    umask (the kernel applies it, so the umask is never read or changed)."""
+    """A new, empty temporary file or directory next to ``path``
+    (:func:`~flexwing.destinations.temporary_name`), mode 0o666 / 0o777 less the umask (the
+    kernel applies it, so the umask is never read or changed)."""
     for _ in range(100):
-        tmp = path.with_name(f".{path.name}.{secrets.token_hex(4)}.tmp")
+        tmp = temporary_name(path)
         try:
             if directory:
                 os.mkdir(tmp, 0o777)
@@ -136,6 +145,8 @@ def _temporary(path: Path, directory: bool) -> Path:
                 os.close(os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o666))
         except FileExistsError:
             continue
+        except OSError as exc:
+            raise ResultWriteError(f"{path}: cannot be written: {exc.strerror or exc}") from None
         return tmp
     raise ResultFileError(f"{path}: could not create a temporary file next to it")
 
@@ -155,6 +166,7 @@ def save(ds: xr.Dataset, path: str | Path) -> Path:
     if suffix == ".csv":
         text = csv_text(ds)  # refuses a Dataset that is not a run before anything is created
     path.parent.mkdir(parents=True, exist_ok=True)
+    remove_stale_temporaries(path)  # of writers killed during an earlier write
     tmp = _temporary(path, directory=suffix == ".zarr")
     try:
         if suffix == ".nc":
@@ -167,6 +179,9 @@ def save(ds: xr.Dataset, path: str | Path) -> Path:
         else:
             ds.to_zarr(str(tmp), mode="w", zarr_format=2, consolidated=True)
             _replace_dir(tmp, path)
+    except OSError as exc:  # a full disk, a folder gone: named by the target, not the temporary
+        _remove(tmp)
+        raise ResultWriteError(f"{path}: cannot be written: {exc.strerror or exc}") from None
     except BaseException:
         _remove(tmp)
         raise

@@ -51,6 +51,7 @@ from typing import Any, Callable, Iterable
 
 import numpy as np
 
+from .destinations import remove_stale_temporaries, temporary_name
 from .config import Config, ConfigError, apply_overrides, load_config, parse_override, validate
 
 # The steady-state runner and the executors live in their own modules; their names are
@@ -644,10 +645,14 @@ class SweepStore:
         ds = self.template()
         enc = {name: {"chunks": self._chunks()} for name in ds.data_vars}
         # write next to the target, then rename: a store is either complete or absent
-        tmp = self.path.with_name(f".{self.path.name}.tmp-{os.getpid()}")
-        shutil.rmtree(tmp, ignore_errors=True)
-        tmp.parent.mkdir(parents=True, exist_ok=True)
-        ds.to_zarr(str(tmp), mode="w", zarr_format=2, consolidated=True, encoding=enc)
+        self.path.parent.mkdir(parents=True, exist_ok=True)
+        remove_stale_temporaries(self.path)  # of a sweep killed while it created the store
+        tmp = temporary_name(self.path)
+        try:
+            ds.to_zarr(str(tmp), mode="w", zarr_format=2, consolidated=True, encoding=enc)
+        except BaseException:
+            shutil.rmtree(tmp, ignore_errors=True)
+            raise
         if self.path.is_dir():
             self.path.rmdir()  # empty (checked by open)
         os.replace(tmp, self.path)

@@ -198,7 +198,10 @@ def run(model, out, t_end, integrator, formulation, elastic, sets, as_json, veri
     if out:  # xarray and the file formats only for a run that writes a file (a lean start)
         from ..io import output_format, save
 
-        output_format(out)  # an unknown suffix fails before the run, and nothing is written
+        from ..destinations import check_writable
+
+        # an unknown suffix or a folder that takes no file fails before the run
+        check_writable(out, "--out", directory=output_format(out) == ".zarr")
     config = load_config(model, _overrides(t_end, integrator, formulation, elastic, sets))
     bar = Progress(config.name)
     try:
@@ -354,6 +357,10 @@ def plot(path, kind, out):
 
     if kind not in PLOT_KINDS:
         raise ConfigError(f"--kind {kind!r} is not known; allowed: {', '.join(sorted(PLOT_KINDS))}")
+    if out:
+        from ..destinations import check_writable
+
+        check_writable(out, "--out")
     ds = open_any(path)
     sweep_kinds = sorted(k for k, f in PLOT_KINDS.items() if f.__module__.endswith(".sweep"))
     if is_sweep(ds) != (kind in sweep_kinds):

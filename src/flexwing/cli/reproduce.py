@@ -32,8 +32,12 @@ from . import main, user_errors
 @user_errors
 def reproduce(out, models, variant, vector, no_runs, t_end, sets, quiet, docs):
     """Reproduce the paper's Figs. 3-6 and headline numbers; write OUT/report.html."""
+    from ..destinations import check_folder
     from ..reproduce import reproduce as run_pipeline
 
+    check_folder(out, "--out")
+    if docs:
+        check_folder(docs, "--docs")
     overrides = list(sets) + ([f"simulation.t_end={t_end!r}"] if t_end is not None else [])
     command = _command_line(click.get_current_context())
     log = (lambda s: None) if quiet else click.echo
@@ -80,6 +84,10 @@ def animate(path, out, fps, speed, start, end, max_frames):
     from ..animate import animate as make
     from ..results import load
 
+    if out:
+        from ..destinations import check_writable
+
+        check_writable(out, "--out")
     ds = load(path)
     written = make(ds, out, fps=fps, speed=speed, start=start, end=end, max_frames=max_frames)
     click.echo(f"wrote {written}")

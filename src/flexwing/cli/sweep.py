@@ -69,6 +69,20 @@ def _point_label(sweep, index) -> str:
                      for d, v in zip(sweep.dims, (a.values[i] for a, i in zip(sweep.axes, index))))
 
 
+def _check_store_path(out: str) -> None:
+    """A sweep store is a Zarr directory: ``--out`` ends in ``.zarr`` (or has no suffix), and
+    its folder takes a new directory."""
+    from pathlib import Path
+
+    from ..destinations import check_writable
+
+    suffix = Path(out).suffix
+    if suffix.lower() not in ("", ".zarr"):
+        raise ConfigError(f"--out {out!r}: a sweep store is a Zarr directory, not a {suffix} "
+                          "file; name it NAME.zarr (or without a suffix)")
+    check_writable(out, "--out", directory=True)
+
+
 @main.command()
 @click.argument("model")
 @click.option("--vary", "varies", multiple=True, metavar="KEY=SPEC",
@@ -133,6 +147,7 @@ def sweep(model, varies, sets, t_end, steady_state, steady_tolerance, steady_cyc
     elif any(v is not None for v in tuning.values()):
         name = next(k for k, v in tuning.items() if v is not None)
         raise ConfigError(f"{name} = {tuning[name]}: only with --steady-state")
+    _check_store_path(out)
     sw = Sweep(model, list(varies), sets=tuple(sets), t_end=t_end, steady=steady)
     bar = SweepProgress(enabled=progress and not as_json)
     state = {}
