@@ -69,6 +69,13 @@ def _point_label(sweep, index) -> str:
                      for d, v in zip(sweep.dims, (a.values[i] for a, i in zip(sweep.axes, index))))
 
 
+def _store_complete() -> None:
+    """The store holds every result: Ctrl-C or a kill from here on has nothing left to stop,
+    so the summary is printed and the exit status is the sweep's (0 when all points ran)."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_IGN)
+
+
 def _check_store_path(out: str) -> None:
     """A sweep store is a Zarr directory: ``--out`` ends in ``.zarr`` (or has no suffix), and
     its folder takes a new directory."""
@@ -176,9 +183,12 @@ def sweep(model, varies, sets, t_end, steady_state, steady_tolerance, steady_cyc
         raise KeyboardInterrupt
 
     previous = signal.signal(signal.SIGTERM, terminate)  # kill PID: stop as cleanly as Ctrl-C
+    complete = False
     try:
         summary = run_sweep(sw, out, workers=workers, scheduler=scheduler,
                             retry_failed=retry_failed, on_start=on_start, on_result=on_result)
+        _store_complete()
+        complete = True
     except KeyboardInterrupt:
         bar.close()
         s = state.get("summary")
@@ -191,7 +201,8 @@ def sweep(model, varies, sets, t_end, steady_state, steady_tolerance, steady_cyc
             click.echo("flexwing: interrupted", err=True)
         sys.exit(130)
     finally:
-        signal.signal(signal.SIGTERM, previous)
+        if not complete:
+            signal.signal(signal.SIGTERM, previous)
         bar.close()
     if as_json:
         click.echo(json.dumps(summary.as_dict()))
