@@ -169,11 +169,10 @@ def linear_response(wing, damping, frequencies_hz) -> LinearResponse:
     straight wing: ``y_T = R_T theta + u_T`` with the deflection ``u`` relative to the rigid
     wing, ``(K - w^2 M + i w C) u = w^2 M g theta`` (``g`` the nodal velocity of a unit
     rotation about O, which ``K`` and ``C`` annihilate); the torque is the rate of the outer
-    wing's angular momentum about O, ``g^T M (g theta'' + u'')`` (a massless inner wing, no
-    frame-relative damping), the dissipation ``w^2 u^H C u / 2``."""
-    if damping.active and damping.model == "rayleigh" and damping.mass_coefficient:
-        raise ValueError("linear_response: frame-relative (mass-proportional) damping adds a "
-                         "torque of its own; not modelled here")
+    wing's angular momentum about O, ``g^T M (g theta'' + u'')`` (a massless inner wing; with
+    frame-relative damping too: ``alpha M`` acts on ``u_dot``, and the frame's holding torque
+    cancels the damping's share of the joint reaction), the dissipation ``w^2 u^H C u / 2``
+    (checked against runs in tests/test_crf_mass_damping.py)."""
     fam = wing.family
     free = fam.free(wing.mesh.coordinates)
     k = stiffness_matrix(wing)[free, free]
