@@ -186,7 +186,7 @@ def integrate(
             t_fail = float(state.clock[0])
             raise SimulationError(
                 f"the simulation stopped at t = {t_fail:.6g} s: {STATUS_TEXT[status]}. "
-                + _hint(status, system.wing.elastic),
+                + _hint(status, system, integrator),
                 t_fail,
                 STATUS_TEXT[status],
             )
@@ -220,9 +220,14 @@ def trajectory(system, samples: Samples, stats: dict, wall: float) -> Trajectory
     return Trajectory(samples.t, e, ed, stats, wall, edd if edd.shape[0] else None)
 
 
-def _hint(status: int, elastic: str) -> str:
+def _hint(status: int, system, integrator: Integrator) -> str:
     if status in (STRAIN_LIMIT, NONFINITE):
-        if elastic == "paper":
+        from .stability import fixed_step_hint
+
+        too_large = fixed_step_hint(integrator, system)  # a fixed explicit step: stable?
+        if too_large:
+            return too_large
+        if system.wing.elastic == "paper":
             return (
                 "The response has diverged. Try the 'exact' elastic model (the paper's Eq. 16 "
                 "force is not conservative at large deflection), more elements, or a smaller "
