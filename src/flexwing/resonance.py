@@ -72,7 +72,7 @@ from .integrators.base import UNLIMITED, new_samples, trajectory
 from .modal import damped_modes, damping_matrix, modal_analysis, stiffness_matrix
 from .results import build_dataset
 from .servo import ResonantServo
-from .validation import MAX_SAMPLES
+from .limits import samples_problem
 
 __all__ = ["LinearResponse", "ResonantServo", "linear_response", "controlled_resonance", "cycles_csv_text", "write_cycles_csv",
            "linear_tip_response",
@@ -315,10 +315,9 @@ def controlled_resonance(config: Config | str | Path, servo: ResonantServo | Non
     acc = system.acceleration(0.0, q, v)
     state = integ.start(q, v, acc, 0.0, t_max)
     dt_out = s.output_interval if samples_per_cycle is None else 1.0 / (f0 * samples_per_cycle)
-    if t_max / dt_out > MAX_SAMPLES:
-        raise ConfigError(f"simulation.output_interval = {dt_out:g}: "
-                          f"{t_max / dt_out:.3g} samples, more than {MAX_SAMPLES:.0e}; choose a "
-                          "larger one")
+    too_many = samples_problem(t_max / dt_out + 1, wing.elements)  # CRF has no air
+    if too_many:
+        raise ConfigError(too_many)
     t_out = np.arange(int(math.floor(t_max / dt_out)) + 1) * dt_out
     samples = new_samples(system, t_out, q.size)  # no acceleration rows: CRF has no air
     samples.q[0], samples.v[0] = q, v

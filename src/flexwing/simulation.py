@@ -59,7 +59,11 @@ def prepare(config: Config) -> Prepared:
                 f"simulation.initial_state = 'static': the static equilibrium was not found "
                 f"({exc})"
             ) from None
-    return Prepared(config, system, modes, config.end_time(f1), shape)
+    t_end = config.end_time(f1)
+    too_many = config.samples_problem(t_end)  # a default end time, known only now
+    if too_many:
+        raise ConfigError(too_many)
+    return Prepared(config, system, modes, t_end, shape)
 
 
 def simulate(

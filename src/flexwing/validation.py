@@ -13,8 +13,7 @@ from typing import Annotated
 
 from pydantic import BeforeValidator, Field
 
-#: Most output samples a run may ask for (each holds the nodal coordinates and velocities).
-MAX_SAMPLES = 10_000_000
+from .limits import MAX_SAMPLES  # noqa: F401 - re-exported (the sizes: flexwing.limits)
 
 
 def is_finite_number(value) -> bool:

@@ -16,6 +16,7 @@ import numpy as np
 
 from .ancf import element as el
 from .ancf.banded import BAND, band_from_elements
+from .limits import elements_problem
 from .ancf.family import ANCF_CABLE_2D
 from .ancf.mesh import Mesh
 from .forces.elastic import Elastic
@@ -134,6 +135,9 @@ class WingModel:
             raise ValueError(f"inner_center = {self.inner_center!r}: must be in [0, 1]")
         if isinstance(self.elements, bool) or not isinstance(self.elements, int) or self.elements < 1:
             raise ValueError(f"elements = {self.elements!r}: must be an integer >= 1")
+        too_many = elements_problem(self.elements)
+        if too_many:
+            raise ValueError(f"elements = {self.elements!r}: {too_many}")
         if not isinstance(self.gauss_points, int) or not 1 <= self.gauss_points <= 20:
             raise ValueError(f"gauss_points = {self.gauss_points!r}: must be an integer 1..20")
         for name in ("nodal_areas", "nodal_inertias"):

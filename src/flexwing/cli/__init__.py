@@ -41,6 +41,10 @@ def user_errors(func):
             raise  # the reader of stdout has gone: not a user error (see _Main)
         except (ConfigError, ValueError, FileNotFoundError, OSError) as exc:
             _fail(str(exc), 2)
+        except MemoryError as exc:  # a size the limits let through, on a smaller machine
+            from ..limits import out_of_memory
+
+            _fail(out_of_memory(exc), 2)
 
     return wrapper
 

@@ -4,9 +4,10 @@ from __future__ import annotations
 
 from typing import Literal
 
-from pydantic import Field, model_serializer, model_validator
+from pydantic import Field, field_validator, model_serializer, model_validator
 
 from ..forces.aero import LIFT_DEFICIENCIES, AeroModel
+from ..limits import MAX_STRIPS, strips_problem
 from .fields import Count, FiniteFloat, NonNegFloat, PositiveFloat, _Section, one_of
 
 #: The strip model's defaults, the one place they are set (:class:`~flexwing.forces.aero.AeroModel`).
@@ -65,9 +66,17 @@ class AeroSection(_Section):
         "(exact 2D C(k), no aspect-ratio correction) or none (quasi-steady)"
     )
     strips: Count = Field(
-        _AERO.strips, ge=2, description="spanwise strips over the inner and the outer wing, in "
+        _AERO.strips, ge=2, le=MAX_STRIPS, description="spanwise strips over the inner and the outer wing, in "
         "proportion to their lengths (Model 1: mean thrust within 0.3 % of 40 strips)"
     )
+
+    @field_validator("strips", mode="before")
+    @classmethod
+    def _at_most(cls, v):
+        why = strips_problem(v)
+        if why:
+            raise ValueError(why)
+        return v
 
     @model_validator(mode="after")
     def _transition_within_stall(self):

@@ -8,6 +8,7 @@ from .. import flapping as fl
 from ..forces.damping import DampingModel
 from ..forces.loads import Gravity
 from ..integrators import Integrator
+from ..limits import samples_problem
 from ..wing import PointMass, WingModel
 from .aero import AeroSection
 from .damping import DampingSection
@@ -160,6 +161,23 @@ class Config(_Section):
             if why:
                 raise ValueError(why)
         return self
+
+    @model_validator(mode="after")
+    def _result_fits(self):
+        """The samples of a given ``simulation.t_end`` fit the memory (:mod:`flexwing.limits`);
+        a default end time is checked by :func:`flexwing.simulation.prepare`."""
+        if self.simulation.t_end is not None and not (
+                self.flapping.strategy == "CRF" and self.flapping.cycles is not None):
+            why = self.samples_problem(self.simulation.t_end)
+            if why:
+                raise ValueError(why)
+        return self
+
+    def samples_problem(self, t_end: float) -> str | None:
+        """Why a run to ``t_end`` has too many samples for its size (None: it fits)."""
+        strips = self.aero.strips if self.aero.model != "none" else 0
+        return samples_problem(t_end / self.simulation.output_interval + 1,
+                               self.mesh.elements, strips)
 
     @model_validator(mode="after")
     def _suits_the_strategy(self):

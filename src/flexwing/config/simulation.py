@@ -4,14 +4,13 @@ from __future__ import annotations
 
 from typing import Literal
 
-from pydantic import Field, field_validator, model_validator
+from pydantic import Field, field_validator
 
 from ..constraints import DEFAULT_ALPHA, DEFAULT_BETA
 from ..equations import Formulation, System
 from ..integrators import DEFAULT as DEFAULT_INTEGRATOR
 from ..integrators import Integrator, integrate
 from ..integrators.base import UNLIMITED
-from ..validation import MAX_SAMPLES
 from ..wing import ElasticModel, WingModel
 from .fields import Count, NonNegFloat, PositiveFloat, _Section, default_of
 
@@ -44,16 +43,6 @@ class SimulationSection(_Section):
         default_of(integrate, "strain_limit"),
         description="axial strain beyond which the run is declared diverged"
     )
-
-    @model_validator(mode="after")
-    def _samples(self):
-        if self.t_end is not None and self.t_end / self.output_interval > MAX_SAMPLES:
-            raise ValueError(
-                f"simulation.output_interval = {self.output_interval}: t_end / output_interval "
-                f"= {self.t_end / self.output_interval:.3g} samples, more than {MAX_SAMPLES:.0e}; "
-                "choose a larger interval"
-            )
-        return self
 
     @field_validator("integrator")
     @classmethod

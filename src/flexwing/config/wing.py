@@ -7,9 +7,10 @@ Their defaults are those of the domain objects they build (:class:`~flexwing.win
 
 from __future__ import annotations
 
-from pydantic import Field, model_validator
+from pydantic import Field, field_validator, model_validator
 
 from ..forces.loads import Gravity
+from ..limits import MAX_ELEMENTS, elements_problem
 from ..wing import PointMass, WingModel
 from .fields import Count, FiniteFloat, NonNegFloat, PositiveFloat, _Section, bounded, default_of
 
@@ -82,5 +83,13 @@ class MaterialSection(_Section):
 
 
 class MeshSection(_Section):
-    elements: Count = Field(_wing("elements"), ge=1, le=2000,
-                            description="number of ANCF elements n_e")
+    elements: Count = Field(_wing("elements"), ge=1, le=MAX_ELEMENTS,
+                            description="number of ANCF elements n_e (flexwing.limits)")
+
+    @field_validator("elements", mode="before")
+    @classmethod
+    def _at_most(cls, v):
+        why = elements_problem(v)
+        if why:
+            raise ValueError(why)
+        return v

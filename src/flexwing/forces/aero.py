@@ -48,6 +48,7 @@ from numba.extending import overload
 from ..aero.strip import SectionConstants, section
 from ..ancf.banded import BAND, WIDTH
 from ..flapping import evaluate
+from ..limits import strips_problem
 from ..validation import is_finite_number
 from .records import is_record
 
@@ -162,6 +163,9 @@ class AeroModel:
         _finite("stall_transition_deg", self.stall_transition_deg, 0.0, self.stall_angle_deg)
         if isinstance(self.strips, bool) or not isinstance(self.strips, int) or self.strips < 2:
             raise ValueError(f"aero.strips = {self.strips!r}: must be an integer >= 2")
+        too_many = strips_problem(self.strips)
+        if too_many:
+            raise ValueError(f"aero.strips = {self.strips!r}: {too_many}")
 
     @property
     def active(self) -> bool:

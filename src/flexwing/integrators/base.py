@@ -17,7 +17,8 @@ from typing import Callable, ClassVar
 import numpy as np
 
 from ..equations import expand_samples
-from ..validation import MAX_SAMPLES, finite_number
+from ..limits import samples_problem
+from ..validation import finite_number
 from ._common import (MAX_STEPS, NEWTON_FAILURE, NONFINITE, OK, STATS_FIELDS, STATUS_TEXT,
                       STEP_UNDERFLOW, STRAIN_LIMIT, Controller, Limits, Samples, StepState)
 
@@ -149,11 +150,10 @@ def integrate(
     if max_steps is not None and (isinstance(max_steps, bool) or not isinstance(max_steps, int)
                                   or max_steps < 1):
         raise ValueError(f"simulation.max_steps = {max_steps!r}: must be an integer >= 1")
-    if t_end / output_interval > MAX_SAMPLES:
-        raise ValueError(
-            f"simulation.output_interval = {output_interval}: {t_end / output_interval:.3g} "
-            f"samples requested, more than {MAX_SAMPLES:.0e}; choose a larger interval"
-        )
+    too_many = samples_problem(t_end / output_interval + 1, system.wing.elements,
+                               system.aero.strips if system.aero.active else 0)
+    if too_many:
+        raise ValueError(too_many)
     n_out = int(math.floor(t_end / output_interval + 1e-9)) + 1
     t_out = np.arange(n_out) * output_interval
     if t_out[-1] < t_end * (1 - 1e-12):

@@ -1,0 +1,111 @@
+"""The largest sizes a configuration may ask for, and why (no numba or pydantic here).
+
+They are sized for the machine flexwing is run on, a workstation or laptop with 8 to 16 GiB
+of memory and a few cores, and checked when the configuration is validated, before anything
+is allocated:
+
+* ``mesh.elements <= MAX_ELEMENTS``: the modal analysis (of every run: f1 sets the flapping
+  frequency) solves a dense eigenproblem of the ``4 (n_e + 1)`` nodal coordinates, and a run
+  steps through bending modes whose count, and axial modes whose stiffness, grow with n_e.
+  Measured on 2 shared cores: the modes of 50, 100, 200, 400 elements take 2.2, 6.2, 15,
+  53 s; Model 1's 6 s run at 100 elements takes 7.7 s warm (4.7 s integrating, 40 elements
+  1.6 s), its first run at a new mesh size about 2 minutes more (the kernels compile for
+  it). 200 elements are 5 times the 40 at which Model R's tip is converged to 1e-3 m
+  (README); at 2000 a run held 3.7 GB after 90 s and the modes gave nothing in 300 s.
+* ``aero.strips <= MAX_STRIPS``: each strip is evaluated at every force evaluation (about
+  0.2 us each) and stored at every sample (``normal_load``); 1000 strips are 50 times the
+  default 20, at which Model 1's mean thrust is within 0.3 % of 40 strips.
+* the samples ``t_end / output_interval + 1`` times the memory of one sample
+  (:func:`sample_bytes`: the nodal coordinates and velocities, held about three times over
+  between the integrator's buffers, the trajectory and the result, the points' and the
+  scalar series, and with air the strips' loads) at most ``MEMORY_BUDGET`` (4 GiB, a quarter
+  of a 16 GiB machine), and never more than ``MAX_SAMPLES``.
+"""
+
+from __future__ import annotations
+
+MAX_ELEMENTS = 200
+MAX_STRIPS = 1000
+MEMORY_BUDGET = 4 * 2**30
+#: Most output samples of any run, whatever its size (the budget's cap at the smallest mesh).
+MAX_SAMPLES = 10_000_000
+
+_WHY_ELEMENTS = ("the dense modal analysis of every run takes 15 s at 200 elements on 2 cores "
+                 "and grows faster than n_e^1.5; Model R's tip converges by 40")
+_WHY_STRIPS = ("each strip is evaluated at every force evaluation and stored at every sample; "
+               "Model 1's mean thrust converges by 40")
+
+
+def coordinates(elements: int) -> int:
+    """The nodal coordinates of ``elements`` 2D ANCF beam elements (4 per node)."""
+    return 4 * (int(elements) + 1)
+
+
+def sample_bytes(elements: int, strips: int = 0) -> int:
+    """Estimated bytes of one output sample of a run (see the module docstring)."""
+    n = coordinates(elements)
+    air = n + 4 * int(strips) if strips else 0  # accelerations and the strips' loads
+    return 8 * (6 * n + 100 + air)
+
+
+def max_samples(elements: int, strips: int = 0) -> int:
+    """The most output samples a run of this size may ask for."""
+    return int(min(MAX_SAMPLES, MEMORY_BUDGET // sample_bytes(elements, strips)))
+
+
+def samples_problem(samples: float, elements: int, strips: int = 0) -> str | None:
+    """Why ``samples`` output samples are too many for this size (None: they fit)."""
+    most = max_samples(elements, strips)
+    if not samples > most:
+        return None
+    need = samples * sample_bytes(elements, strips)
+    size = f"mesh.elements = {elements}" + (f", aero.strips = {strips}" if strips else "")
+    return (f"simulation.t_end / simulation.output_interval = {samples:.4g} samples: with "
+            f"{size} the result would take about {need / 2**30:.3g} GiB, more than the "
+            f"{MEMORY_BUDGET / 2**30:g} GiB allowed; allowed: at most {most:,} samples "
+            "(choose a larger simulation.output_interval or a shorter simulation.t_end)")
+
+
+def elements_problem(elements) -> str | None:
+    if isinstance(elements, (int, float)) and not isinstance(elements, bool) and (
+            elements > MAX_ELEMENTS):
+        return f"must be an integer from 1 to {MAX_ELEMENTS} ({_WHY_ELEMENTS})"
+    return None
+
+
+def strips_problem(strips) -> str | None:
+    if isinstance(strips, (int, float)) and not isinstance(strips, bool) and strips > MAX_STRIPS:
+        return f"must be an integer from 2 to {MAX_STRIPS} ({_WHY_STRIPS})"
+    return None
+
+
+#: Where an allocation fails -> the size that most likely asked for it (innermost module first).
+_SIZE_OF_MODULE = (
+    ("flexwing.forces.aero", "aero.strips"),
+    ("flexwing.aero", "aero.strips"),
+    ("flexwing.integrators", "simulation.t_end / simulation.output_interval (the samples)"),
+    ("flexwing.results", "simulation.t_end / simulation.output_interval (the samples)"),
+    ("flexwing.io", "simulation.t_end / simulation.output_interval (the samples)"),
+    ("flexwing.sweep", "the number of --vary points"),
+    ("flexwing", "mesh.elements"),
+)
+
+
+def out_of_memory(exc: MemoryError) -> str:
+    """The message of a :class:`MemoryError`: the size that most likely caused it (from the
+    module of the innermost flexwing frame of its traceback) and the limits."""
+    key = None
+    tb = exc.__traceback__
+    while tb is not None:
+        module = str(tb.tb_frame.f_globals.get("__name__", ""))
+        found = next((k for m, k in _SIZE_OF_MODULE if module == m or module.startswith(m + ".")),
+                     None)
+        key = found or key
+        tb = tb.tb_next
+    likely = (f"the likely key is {key}" if key else "the likely keys are mesh.elements, "
+              "aero.strips and simulation.t_end / simulation.output_interval (the samples)")
+    detail = str(exc).strip()
+    return (f"out of memory{f' ({detail})' if detail else ''}: the run is too large for this "
+            f"machine; {likely}: make it smaller (the sizes allowed: mesh.elements <= "
+            f"{MAX_ELEMENTS}, aero.strips <= {MAX_STRIPS}, results of at most "
+            f"{MEMORY_BUDGET / 2**30:g} GiB)")
