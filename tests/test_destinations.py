@@ -218,3 +218,42 @@ def test_the_temporary_name_carries_host_and_pid(tmp_path):
     name = temporary_name(tmp_path / "x.nc").name
     assert name.startswith(f".x.nc.{destinations._host()}-{os.getpid()}.")
     assert destinations._pattern(tmp_path / "x.nc").fullmatch(name)
+
+
+def test_a_store_in_a_read_only_folder_can_be_resumed(tmp_path, monkeypatch):
+    """The folder refuses new entries (as a read-only one does, even to root here), the store
+    in it takes them: a resume is not refused."""
+    folder = tmp_path / "ro"
+    folder.mkdir()
+    out = folder / "s.zarr"
+    assert invoke(*SWEEP, "--out", out).exit_code == 0
+    real_open, real_mkdir = os.open, os.mkdir
+
+    def read_only(real):
+        def call(path, *args, **kwargs):
+            if Path(path).parent == folder:
+                raise PermissionError(13, "Permission denied", str(path))
+            return real(path, *args, **kwargs)
+        return call
+
+    monkeypatch.setattr(os, "open", read_only(real_open))
+    monkeypatch.setattr(os, "mkdir", read_only(real_mkdir))
+    result = invoke(*SWEEP, "--out", out)
+    assert result.exit_code == 0 and "nothing to compute" in result.output, result.output
+    result = invoke(*SWEEP, "--out", folder / "new.zarr")
+    assert result.exit_code == 2 and "Permission denied" in result.output, result.output
+
+
+def test_a_store_that_takes_no_entry_is_refused(tmp_path, monkeypatch):
+    out = tmp_path / "s.zarr"
+    out.mkdir()
+    real_open = os.open
+
+    def refuse_inside(path, *args, **kwargs):
+        if Path(path).parent == out:
+            raise PermissionError(13, "Permission denied", str(path))
+        return real_open(path, *args, **kwargs)
+
+    monkeypatch.setattr(os, "open", refuse_inside)
+    with pytest.raises(destinations.DestinationError, match="cannot write in the store"):
+        destinations.check_store(out)

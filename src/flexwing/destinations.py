@@ -134,6 +134,23 @@ def check_writable(path: str | Path, option: str = "--out", *, directory: bool =
                                f"{exc.strerror or exc}") from None
 
 
+def check_store(path: str | Path, option: str = "--out") -> None:
+    """Raise :class:`DestinationError` unless a directory store can be written at ``path``:
+    an existing one takes new entries (a resumed sweep writes into it), else its folder takes
+    a new directory."""
+    path = Path(path)
+    if not path.is_dir():
+        check_writable(path, option, directory=True)
+        return
+    probe = temporary_name(path / "probe")
+    try:
+        os.close(os.open(probe, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o666))
+        os.unlink(probe)
+    except OSError as exc:
+        raise DestinationError(f"{option} {str(path)!r}: cannot write in the store: "
+                               f"{exc.strerror or exc}") from None
+
+
 def check_folder(path: str | Path, option: str = "--out") -> None:
     """Raise :class:`DestinationError` unless ``path`` is a folder, or can be made one (its
     nearest existing ancestor a folder that takes a new entry)."""

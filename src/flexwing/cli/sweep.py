@@ -78,16 +78,16 @@ def _store_complete() -> None:
 
 def _check_store_path(out: str) -> None:
     """A sweep store is a Zarr directory: ``--out`` ends in ``.zarr`` (or has no suffix), and
-    its folder takes a new directory."""
+    it can be written (:func:`~flexwing.destinations.check_store`)."""
     from pathlib import Path
 
-    from ..destinations import check_writable
+    from ..destinations import check_store
 
     suffix = Path(out).suffix
     if suffix.lower() not in ("", ".zarr"):
         raise ConfigError(f"--out {out!r}: a sweep store is a Zarr directory, not a {suffix} "
                           "file; name it NAME.zarr (or without a suffix)")
-    check_writable(out, "--out", directory=True)
+    check_store(out, "--out")
 
 
 @main.command()
