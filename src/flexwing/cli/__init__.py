@@ -200,9 +200,8 @@ def run(model, out, t_end, integrator, formulation, elastic, sets, as_json, veri
     from ..simulation import simulate_result
 
     if out:  # xarray and the file formats only for a run that writes a file (a lean start)
-        from ..io import output_format, save
-
         from ..destinations import check_writable
+        from ..io import output_format, save
 
         # an unknown suffix or a folder that takes no file fails before the run
         check_writable(out, "--out", directory=output_format(out) == ".zarr")
