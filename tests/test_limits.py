@@ -5,6 +5,8 @@ message naming the key, the value and the range; a MemoryError anywhere in a com
 
 from __future__ import annotations
 
+import math
+
 
 import pytest
 from click.testing import CliRunner
@@ -15,8 +17,9 @@ import flexwing as fw
 from flexwing.cli import main
 from flexwing.config import ConfigError, load_config
 from flexwing.forces.aero import AeroModel
-from flexwing.limits import (MAX_ELEMENTS, MAX_STRIPS, MEMORY_BUDGET, max_samples,
-                             sample_bytes)
+from flexwing.limits import (MAX_ELEMENTS, MAX_POINTS, MAX_STRIPS, MEMORY_BUDGET, max_samples,
+                             points_problem, sample_bytes)
+from flexwing.sweep import Sweep
 
 QUICK = settings(deadline=None, max_examples=20, derandomize=True, database=None)
 AIR = ["aero.model=strip", "aero.forward_speed=8"]
@@ -117,3 +120,19 @@ def test_a_memory_error_names_the_likely_key(monkeypatch):
         m.setattr(modal, "modal_analysis", failing("flexwing.modal"))
         result = invoke("modes", "model-1")
     assert_exit_2(result, "likely key is mesh.elements")
+
+
+@QUICK
+@given(st.lists(st.integers(2, 100_000), min_size=2, max_size=3).filter(
+    lambda counts: math.prod(counts) > MAX_POINTS))
+def test_a_sweep_of_too_many_points_is_refused_before_it_validates_them(counts):
+    keys = ["flapping.frequency_ratio", "flapping.amplitude_deg", "flapping.ramp_end"]
+    varies = [f"{k}=0.1:0.9:{n}" for k, n in zip(keys, counts)]
+    with pytest.raises(ConfigError) as err:
+        Sweep("model-1", varies)
+    assert f"--vary: {math.prod(counts):,} points" in str(err.value)
+    assert f"{MAX_POINTS:,} allowed" in str(err.value)
+
+
+def test_a_sweep_at_the_bound_of_points_is_accepted():
+    assert points_problem([100, 1000]) is None and points_problem([100, 1001])

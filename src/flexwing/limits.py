@@ -15,6 +15,10 @@ is allocated:
 * ``aero.strips <= MAX_STRIPS``: each strip is evaluated at every force evaluation (about
   0.2 us each) and stored at every sample (``normal_load``); 1000 strips are 50 times the
   default 20, at which Model 1's mean thrust is within 0.3 % of 40 strips.
+* a sweep's points (the product of its ``--vary`` counts) ``<= MAX_POINTS``: each is
+  validated and kept as a configuration before the first runs (about 1 ms and 8 kB each:
+  100 s and 0.8 GB at the bound) and each runs for 0.2 s to minutes (100 000 points of
+  Model 1 at 0.2 s are 3 hours on 2 cores).
 * the samples ``t_end / output_interval + 1`` times the memory of one sample
   (:func:`sample_bytes`: the nodal coordinates and velocities, held about three times over
   between the integrator's buffers, the trajectory and the result, the points' and the
@@ -29,6 +33,7 @@ MAX_STRIPS = 1000
 MEMORY_BUDGET = 4 * 2**30
 #: Most output samples of any run, whatever its size (the budget's cap at the smallest mesh).
 MAX_SAMPLES = 10_000_000
+MAX_POINTS = 100_000
 
 _WHY_ELEMENTS = ("the dense modal analysis of every run takes 15 s at 200 elements on 2 cores "
                  "and grows faster than n_e^1.5; Model R's tip converges by 40")
@@ -64,6 +69,19 @@ def samples_problem(samples: float, elements: int, strips: int = 0) -> str | Non
             f"{size} the result would take about {need / 2**30:.3g} GiB, more than the "
             f"{MEMORY_BUDGET / 2**30:g} GiB allowed; allowed: at most {most:,} samples "
             "(choose a larger simulation.output_interval or a shorter simulation.t_end)")
+
+
+def points_problem(counts) -> str | None:
+    """Why a sweep of ``counts`` values per varied key has too many points (None: it fits)."""
+    total = 1
+    for c in counts:
+        total *= int(c)
+    if total <= MAX_POINTS:
+        return None
+    grid = " x ".join(str(int(c)) for c in counts)
+    return (f"--vary: {total:,} points ({grid}), more than the {MAX_POINTS:,} allowed (each is "
+            "validated before the first runs, about 1 ms and 8 kB, and runs for 0.2 s to "
+            "minutes); vary fewer values, or split the sweep")
 
 
 def elements_problem(elements) -> str | None:

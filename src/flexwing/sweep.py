@@ -52,6 +52,7 @@ from typing import Any, Callable, Iterable
 import numpy as np
 
 from .destinations import remove_stale_temporaries, temporary_name
+from .limits import points_problem
 from .config import Config, ConfigError, apply_overrides, load_config, parse_override, validate
 
 # The steady-state runner and the executors live in their own modules; their names are
@@ -324,6 +325,9 @@ class Sweep:
         self.axes = [a if isinstance(a, Axis) else parse_vary(a) for a in self.axes]
         if not self.axes:
             raise ConfigError("a sweep needs at least one --vary KEY=SPEC")
+        too_many = points_problem(len(a.values) for a in self.axes)
+        if too_many:
+            raise ConfigError(too_many)
         keys = [a.key for a in self.axes]
         for k in keys:
             if keys.count(k) > 1:
