@@ -13,7 +13,8 @@ is allocated:
   it). 200 elements are 5 times the 40 at which Model R's tip is converged to 1e-3 m
   (README); at 2000 a run held 3.7 GB after 90 s and the modes gave nothing in 300 s.
 * ``aero.strips <= MAX_STRIPS``: each strip is evaluated at every force evaluation (about
-  0.2 us each) and stored at every sample (``normal_load``); 1000 strips are 50 times the
+  0.2 us each: an acceleration of Model 1 costs 4.8 us with 14 strips on the outer wing,
+  2.1 us without air, README) and stored at every sample (``normal_load``); 1000 strips are 50 times the
   default 20, at which Model 1's mean thrust is within 0.3 % of 40 strips.
 * a sweep's points (the product of its ``--vary`` counts) ``<= MAX_POINTS``: each is
   validated and kept as a configuration before the first runs (about 1 ms and 8 kB each:
@@ -31,7 +32,8 @@ from __future__ import annotations
 MAX_ELEMENTS = 200
 MAX_STRIPS = 1000
 MEMORY_BUDGET = 4 * 2**30
-#: Most output samples of any run, whatever its size (the budget's cap at the smallest mesh).
+#: Most output samples of any run, whatever its size (a cap of its own: the budget binds first
+#: at every mesh, 3.6 million samples at 1 element).
 MAX_SAMPLES = 10_000_000
 MAX_POINTS = 100_000
 
