@@ -130,7 +130,8 @@ def test_a_sweep_of_too_many_points_is_refused_before_it_validates_them(counts):
     varies = [f"{k}=0.1:0.9:{n}" for k, n in zip(keys, counts)]
     with pytest.raises(ConfigError) as err:
         Sweep("model-1", varies)
-    assert f"--vary: {math.prod(counts):,} points" in str(err.value)
+    grid = " x ".join(map(str, counts))
+    assert f"--vary: {math.prod(counts):,} points ({grid})" in str(err.value)
     assert f"{MAX_POINTS:,} allowed" in str(err.value)
 
 

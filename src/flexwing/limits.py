@@ -75,6 +75,7 @@ def samples_problem(samples: float, elements: int, strips: int = 0) -> str | Non
 
 def points_problem(counts) -> str | None:
     """Why a sweep of ``counts`` values per varied key has too many points (None: it fits)."""
+    counts = [int(c) for c in counts]
     total = 1
     for c in counts:
         total *= int(c)
