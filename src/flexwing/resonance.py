@@ -72,7 +72,7 @@ from .modal import damped_modes, damping_matrix, modal_analysis, stiffness_matri
 from .results import build_dataset
 from .simulation import run_attributes
 from .servo import ResonantServo
-from .validation import MAX_SAMPLES
+from .limits import samples_problem
 
 __all__ = ["LinearResponse", "ResonantServo", "linear_response", "controlled_resonance", "cycles_csv_text", "write_cycles_csv",
            "linear_tip_response",
@@ -169,11 +169,10 @@ def linear_response(wing, damping, frequencies_hz) -> LinearResponse:
     straight wing: ``y_T = R_T theta + u_T`` with the deflection ``u`` relative to the rigid
     wing, ``(K - w^2 M + i w C) u = w^2 M g theta`` (``g`` the nodal velocity of a unit
     rotation about O, which ``K`` and ``C`` annihilate); the torque is the rate of the outer
-    wing's angular momentum about O, ``g^T M (g theta'' + u'')`` (a massless inner wing, no
-    frame-relative damping), the dissipation ``w^2 u^H C u / 2``."""
-    if damping.active and damping.model == "rayleigh" and damping.mass_coefficient:
-        raise ValueError("linear_response: frame-relative (mass-proportional) damping adds a "
-                         "torque of its own; not modelled here")
+    wing's angular momentum about O, ``g^T M (g theta'' + u'')`` (a massless inner wing; with
+    frame-relative damping too: ``alpha M`` acts on ``u_dot``, and the frame's holding torque
+    cancels the damping's share of the joint reaction), the dissipation ``w^2 u^H C u / 2``
+    (checked against runs in tests/test_crf_mass_damping.py)."""
     fam = wing.family
     free = fam.free(wing.mesh.coordinates)
     k = stiffness_matrix(wing)[free, free]
@@ -365,10 +364,9 @@ def controlled_resonance(config: Config | str | Path, servo: ResonantServo | Non
     run = Run(system, integ, t_max, strain_limit=s.strain_limit, max_steps=s.max_steps,
               name="the controlled run")
     dt_out = s.output_interval if samples_per_cycle is None else 1.0 / (f0 * samples_per_cycle)
-    if t_max / dt_out > MAX_SAMPLES:
-        raise ConfigError(f"simulation.output_interval = {dt_out:g}: "
-                          f"{t_max / dt_out:.3g} samples, more than {MAX_SAMPLES:.0e}; choose a "
-                          "larger one")
+    too_many = samples_problem(t_max / dt_out + 1, wing.elements)  # CRF has no air
+    if too_many:
+        raise ConfigError(too_many)
     t_out = np.arange(int(math.floor(t_max / dt_out)) + 1) * dt_out
     samples = run.samples(t_out)  # no acceleration rows: CRF has no air
     fam = wing.family

@@ -52,6 +52,8 @@ from typing import Any, Callable, Iterable
 
 import numpy as np
 
+from .destinations import remove_stale_temporaries, temporary_name
+from .limits import points_problem
 from .config import Config, ConfigError, apply_overrides, load_config, parse_override, validate
 from .sweep_extremes import point_label
 
@@ -327,6 +329,9 @@ class Sweep:
         self.axes = [a if isinstance(a, Axis) else parse_vary(a) for a in self.axes]
         if not self.axes:
             raise ConfigError("a sweep needs at least one --vary KEY=SPEC")
+        too_many = points_problem(len(a.values) for a in self.axes)
+        if too_many:
+            raise ConfigError(too_many)
         keys = [a.key for a in self.axes]
         for k in keys:
             if keys.count(k) > 1:
@@ -648,10 +653,14 @@ class SweepStore:
         ds = self.template()
         enc = {name: {"chunks": self._chunks()} for name in ds.data_vars}
         # write next to the target, then rename: a store is either complete or absent
-        tmp = self.path.with_name(f".{self.path.name}.tmp-{os.getpid()}")
-        shutil.rmtree(tmp, ignore_errors=True)
-        tmp.parent.mkdir(parents=True, exist_ok=True)
-        ds.to_zarr(str(tmp), mode="w", zarr_format=2, consolidated=True, encoding=enc)
+        self.path.parent.mkdir(parents=True, exist_ok=True)
+        remove_stale_temporaries(self.path)  # of a sweep killed while it created the store
+        tmp = temporary_name(self.path)
+        try:
+            ds.to_zarr(str(tmp), mode="w", zarr_format=2, consolidated=True, encoding=enc)
+        except BaseException:
+            shutil.rmtree(tmp, ignore_errors=True)
+            raise
         if self.path.is_dir():
             self.path.rmdir()  # empty (checked by open)
         os.replace(tmp, self.path)

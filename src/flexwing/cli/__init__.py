@@ -63,6 +63,10 @@ def user_errors(func):
             raise  # the reader of stdout has gone: not a user error (see _Main)
         except (ConfigError, ValueError, FileNotFoundError, OSError) as exc:
             _fail(str(exc), 2)
+        except MemoryError as exc:  # a size the limits let through, on a smaller machine
+            from ..limits import out_of_memory
+
+            _fail(out_of_memory(exc), 2)
 
     return wrapper
 
@@ -218,9 +222,11 @@ def run(model, out, t_end, integrator, formulation, elastic, sets, as_json, veri
     from ..simulation import simulate_result
 
     if out:  # xarray and the file formats only for a run that writes a file (a lean start)
+        from ..destinations import check_writable
         from ..io import output_format, save
 
-        output_format(out)  # an unknown suffix fails before the run, and nothing is written
+        # an unknown suffix or a folder that takes no file fails before the run
+        check_writable(out, "--out", directory=output_format(out) == ".zarr")
     config = load_config(model, _overrides(t_end, integrator, formulation, elastic, sets))
     bar = Progress(config.name)
     try:
@@ -405,6 +411,10 @@ def plot(path, kind, variable, out):
     from ..io import is_sweep
     from ..plots import PLOT_KINDS, open_any
 
+    if out:
+        from ..destinations import check_writable
+
+        check_writable(out, "--out")
     ds = open_any(path)
     if is_sweep(ds) != (kind in SWEEP_KINDS):
         what, kinds = (("a sweep store", SWEEP_KINDS) if is_sweep(ds) else

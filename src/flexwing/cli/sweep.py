@@ -69,6 +69,27 @@ def _point_label(sweep, index) -> str:
     return point_label(dict(zip(sweep.dims, (a.values[i] for a, i in zip(sweep.axes, index)))))
 
 
+def _store_complete() -> None:
+    """The store holds every result: Ctrl-C or a kill from here on has nothing left to stop,
+    so the summary is printed and the exit status is the sweep's (0 when all points ran)."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_IGN)
+
+
+def _check_store_path(out: str) -> None:
+    """A sweep store is a Zarr directory: ``--out`` ends in ``.zarr`` (or has no suffix), and
+    it can be written (:func:`~flexwing.destinations.check_store`)."""
+    from pathlib import Path
+
+    from ..destinations import check_store
+
+    suffix = Path(out).suffix
+    if suffix.lower() not in ("", ".zarr"):
+        raise ConfigError(f"--out {out!r}: a sweep store is a Zarr directory, not a {suffix} "
+                          "file; name it NAME.zarr (or without a suffix)")
+    check_store(out, "--out")
+
+
 @main.command(short_help="Sweep a model over a grid of config values (resumable).")
 @click.argument("model")
 @click.option("--vary", "varies", multiple=True, metavar="KEY=SPEC",
@@ -133,6 +154,7 @@ def sweep(model, varies, sets, t_end, steady_state, steady_tolerance, steady_cyc
     elif any(v is not None for v in tuning.values()):
         name = next(k for k, v in tuning.items() if v is not None)
         raise ConfigError(f"{name} = {tuning[name]}: only with --steady-state")
+    _check_store_path(out)
     sw = Sweep(model, list(varies), sets=tuple(sets), t_end=t_end, steady=steady)
     bar = SweepProgress(enabled=progress and not as_json)
     state = {}
@@ -161,9 +183,12 @@ def sweep(model, varies, sets, t_end, steady_state, steady_tolerance, steady_cyc
         raise KeyboardInterrupt
 
     previous = signal.signal(signal.SIGTERM, terminate)  # kill PID: stop as cleanly as Ctrl-C
+    complete = False
     try:
         summary = run_sweep(sw, out, workers=workers, scheduler=scheduler,
                             retry_failed=retry_failed, on_start=on_start, on_result=on_result)
+        _store_complete()
+        complete = True
     except KeyboardInterrupt:
         bar.close()
         s = state.get("summary")
@@ -176,7 +201,8 @@ def sweep(model, varies, sets, t_end, steady_state, steady_tolerance, steady_cyc
             click.echo("flexwing: interrupted", err=True)
         sys.exit(130)
     finally:
-        signal.signal(signal.SIGTERM, previous)
+        if not complete:
+            signal.signal(signal.SIGTERM, previous)
         bar.close()
     from ..sweep import open_sweep
     from ..sweep_extremes import extremes, extremes_table

@@ -118,10 +118,16 @@ class Integrator:
         raise NotImplementedError
 
 
-def hint(status: int, elastic: str) -> str:
-    """What to try after a run stopped with ``status`` (one of :mod:`._common`'s codes)."""
+def hint(status: int, system, integrator: Integrator) -> str:
+    """What to try after a run of ``system`` by ``integrator`` stopped with ``status`` (one of
+    :mod:`._common`'s codes)."""
     if status in (STRAIN_LIMIT, NONFINITE):
-        if elastic == "paper":
+        from .stability import fixed_step_hint
+
+        too_large = fixed_step_hint(integrator, system)  # a fixed explicit step: stable?
+        if too_large:
+            return too_large
+        if system.wing.elastic == "paper":
             return (
                 "The response has diverged. Try the 'exact' elastic model (the paper's Eq. 16 "
                 "force is not conservative at large deflection), more elements, or a smaller "

@@ -19,7 +19,8 @@ from typing import Callable
 import numpy as np
 
 from ..equations import expand_samples
-from ..validation import MAX_SAMPLES, finite_number
+from ..limits import samples_problem
+from ..validation import finite_number
 from ._common import OK, STATS_FIELDS, STATUS_TEXT, Samples
 from .base import Integrator, SimulationError, Trajectory, hint
 
@@ -119,7 +120,7 @@ class Run:
             t_fail = self.t
             raise SimulationError(
                 f"{self.name} stopped at t = {t_fail:.6g} s{where}: {STATUS_TEXT[status]}. "
-                + hint(status, self.system.wing.elastic),
+                + hint(status, self.system, self.integrator),
                 t_fail,
                 STATUS_TEXT[status],
             )
@@ -139,15 +140,15 @@ class Run:
         return trajectory(self.system, samples, self.stats, self.wall)
 
 
-def output_times(t_end: float, output_interval: float, owner: str = "simulation") -> np.ndarray:
-    """Sample times every ``output_interval`` from 0, and ``t_end`` last."""
+def output_times(system, t_end: float, output_interval: float) -> np.ndarray:
+    """Sample times every ``output_interval`` from 0, and ``t_end`` last; refused if the
+    samples of ``system`` would not fit in memory (:func:`flexwing.limits.samples_problem`)."""
     for name, val in (("t_end", t_end), ("output_interval", output_interval)):
-        finite_number(f"{owner}.{name}", val, gt=0)
-    if t_end / output_interval > MAX_SAMPLES:
-        raise ValueError(
-            f"{owner}.output_interval = {output_interval}: {t_end / output_interval:.3g} "
-            f"samples requested, more than {MAX_SAMPLES:.0e}; choose a larger interval"
-        )
+        finite_number(f"simulation.{name}", val, gt=0)
+    too_many = samples_problem(t_end / output_interval + 1, system.wing.elements,
+                               system.aero.strips if system.aero.active else 0)
+    if too_many:
+        raise ValueError(too_many)
     t_out = np.arange(int(math.floor(t_end / output_interval + 1e-9)) + 1) * output_interval
     if t_out[-1] < t_end * (1 - 1e-12):
         t_out = np.append(t_out, t_end)
@@ -174,7 +175,7 @@ def integrate(
     step attempts (accepted and rejected). Raises :class:`SimulationError` with the time and
     reason if the run stops.
     """
-    t_out = output_times(t_end, output_interval)
+    t_out = output_times(system, t_end, output_interval)
     if max_steps is not None and (isinstance(max_steps, bool) or not isinstance(max_steps, int)
                                   or max_steps < 1):
         raise ValueError(f"simulation.max_steps = {max_steps!r}: must be an integer >= 1")
