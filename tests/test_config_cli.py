@@ -167,6 +167,7 @@ def test_run_json_and_netcdf(tmp_path):
     assert "model-1" in ds.attrs["config_toml"] and ds.attrs["flexwing_version"] == flexwing.__version__
 
 
+@pytest.mark.slow
 def test_divergence_exits_1_and_writes_nothing(tmp_path):
     """Model R with the paper force diverges after the build-up (PAPER_NOTES finding 7).
 

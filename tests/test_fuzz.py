@@ -339,6 +339,7 @@ def refused(data: dict) -> str:
 # --- the configuration schema ------------------------------------------------------------
 
 
+@pytest.mark.slow
 @settings(FAST, max_examples=1500)
 @given(bad_case())
 def test_schema_refuses_wrong_types_and_values(case):
@@ -385,6 +386,7 @@ def set_outcome(item: str):
         return str(exc)
 
 
+@pytest.mark.slow
 @settings(FAST, max_examples=1500)
 @given(SET_ITEM)
 def test_set_values(item):
@@ -564,6 +566,7 @@ def file_case(data, good: bytes) -> bytes:
     return bytes(blob)
 
 
+@pytest.mark.slow
 @settings(FAST, max_examples=400, suppress_health_check=list(HealthCheck))
 @given(st.data())
 def test_result_files(result_bytes, data):
@@ -642,6 +645,7 @@ VALID = st.fixed_dictionaries({
 })
 
 
+@pytest.mark.slow
 @settings(FAST, max_examples=20, suppress_health_check=list(HealthCheck))
 @given(VALID)
 def test_valid_configurations_run_or_fail_with_a_reason(values):
@@ -659,6 +663,7 @@ PHYSICAL = [k for k in FIELDS if k.kind == "float" and k.path[0] in (
     "wing", "section", "material", "gravity", "point_masses")]
 
 
+@pytest.mark.slow
 @settings(FAST, max_examples=30, suppress_health_check=list(HealthCheck))
 @given(st.sampled_from(PHYSICAL), st.sampled_from([1e-300, 1e-30, 1e-12, 1e12, 1e30, 1e300]))
 def test_extreme_values_the_schema_allows(key, value):

@@ -111,6 +111,7 @@ def test_mode_follows_the_umask(ds, tmp_path, suffix):
         assert (path / ".zgroup").stat().st_mode & 0o777 == 0o640
 
 
+@pytest.mark.slow
 def test_failed_write_leaves_nothing_and_keeps_the_old_file(ds, tmp_path, monkeypatch):
     real_replace, real_to_netcdf = os.replace, xr.Dataset.to_netcdf
 

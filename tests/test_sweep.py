@@ -144,6 +144,7 @@ def dask_cluster(tmp_path):
                 p.wait()
 
 
+@pytest.mark.slow
 def test_dask_cluster_matches_local_pool(local, dask_cluster, tmp_path):
     _, _, ref = local
     address, worker_pids = dask_cluster
@@ -172,6 +173,7 @@ def _cli(*args: str) -> list[str]:
     return [sys.executable, "-c", "from flexwing.cli import main; main()", *args]
 
 
+@pytest.mark.slow
 def test_killed_sweep_resumes_with_the_missing_points_only(tmp_path):
     out = tmp_path / "resume.zarr"
     args = ["sweep", MODEL, "--vary", "flapping.frequency_ratio=0.2,0.25,0.3,0.35,0.4",
@@ -382,6 +384,7 @@ def _lorentzian_peak(f: np.ndarray, a: np.ndarray) -> tuple[float, float]:
     return -c1 / (2 * c2), 1.0 / math.sqrt(c0 - c1 * c1 / (4 * c2))
 
 
+@pytest.mark.slow
 def test_steady_resonance_peak_matches_the_linear_response(steady):
     """zeta = 2 %: the sweep's peak frequency and height within 1 % of the linear frequency
     response of the modal model (its maximum found by a bounded search), the peak taken from
