@@ -121,7 +121,13 @@ def check_writable(path: str | Path, option: str = "--out", *, directory: bool =
                                "first or choose another path")
     if not folder.is_dir():
         raise DestinationError(f"{given}: {str(folder)!r} is not a folder")
-    probe = temporary_name(path)
+    _probe(temporary_name(path), directory,
+           f"{given}: cannot write in the folder {str(folder)!r}")
+
+
+def _probe(probe: Path, directory: bool, failure: str) -> None:
+    """Create and remove the file (or directory) ``probe``; a :class:`DestinationError` that
+    starts with ``failure`` if the system refuses."""
     try:
         if directory:
             os.mkdir(probe, 0o777)
@@ -130,8 +136,7 @@ def check_writable(path: str | Path, option: str = "--out", *, directory: bool =
             os.close(os.open(probe, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o666))
             os.unlink(probe)
     except OSError as exc:
-        raise DestinationError(f"{given}: cannot write in the folder {str(folder)!r}: "
-                               f"{exc.strerror or exc}") from None
+        raise DestinationError(f"{failure}: {exc.strerror or exc}") from None
 
 
 def check_store(path: str | Path, option: str = "--out") -> None:
@@ -142,13 +147,8 @@ def check_store(path: str | Path, option: str = "--out") -> None:
     if not path.is_dir():
         check_writable(path, option, directory=True)
         return
-    probe = temporary_name(path / "probe")
-    try:
-        os.close(os.open(probe, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o666))
-        os.unlink(probe)
-    except OSError as exc:
-        raise DestinationError(f"{option} {str(path)!r}: cannot write in the store: "
-                               f"{exc.strerror or exc}") from None
+    _probe(temporary_name(path / "probe"), False,
+           f"{option} {str(path)!r}: cannot write in the store")
 
 
 def check_folder(path: str | Path, option: str = "--out") -> None:
