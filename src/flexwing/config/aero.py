@@ -4,11 +4,12 @@ from __future__ import annotations
 
 from typing import Literal
 
-from pydantic import Field, field_validator, model_serializer, model_validator
+from pydantic import Field, model_serializer, model_validator
 
 from ..forces.aero import LIFT_DEFICIENCIES, AeroModel
 from ..limits import MAX_STRIPS, strips_problem
-from .fields import Count, FiniteFloat, NonNegFloat, PositiveFloat, _Section, one_of
+from .fields import (Count, FiniteFloat, NonNegFloat, PositiveFloat, _Section, one_of,
+                     size_bound)
 
 #: The strip model's defaults, the one place they are set (:class:`~flexwing.forces.aero.AeroModel`).
 _AERO = AeroModel()
@@ -70,13 +71,7 @@ class AeroSection(_Section):
         "proportion to their lengths (Model 1: mean thrust within 0.3 % of 40 strips)"
     )
 
-    @field_validator("strips", mode="before")
-    @classmethod
-    def _at_most(cls, v):
-        why = strips_problem(v)
-        if why:
-            raise ValueError(why)
-        return v
+    _bound = size_bound("strips", strips_problem)
 
     @model_validator(mode="after")
     def _transition_within_stall(self):

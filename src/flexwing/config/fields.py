@@ -7,7 +7,7 @@ import dataclasses
 import inspect
 from typing import Annotated, Literal
 
-from pydantic import BaseModel, ConfigDict
+from pydantic import BaseModel, ConfigDict, field_validator
 
 from ..validation import NUMBER as _Number
 from ..validation import FiniteFloat, NonNegFloat, PositiveFloat, bounded
@@ -17,6 +17,17 @@ Ratio = bounded(ge=0, lt=1)
 
 __all__ = ["Count", "FiniteFloat", "NonNegFloat", "PositiveFloat", "Ratio", "bounded",
            "default_of", "one_of", "_Number", "_Section"]
+
+
+def size_bound(field: str, problem):
+    """A validator of ``field`` (before its type check) that refuses the size with the message
+    of ``problem(value)``, one of :mod:`flexwing.limits`' checks (None: within the bound)."""
+    def check(cls, v):
+        why = problem(v)
+        if why:
+            raise ValueError(why)
+        return v
+    return field_validator(field, mode="before")(classmethod(check))
 
 
 def one_of(names) -> type:

@@ -7,12 +7,13 @@ Their defaults are those of the domain objects they build (:class:`~flexwing.win
 
 from __future__ import annotations
 
-from pydantic import Field, field_validator, model_validator
+from pydantic import Field, model_validator
 
 from ..forces.loads import Gravity
 from ..limits import MAX_ELEMENTS, elements_problem
 from ..wing import PointMass, WingModel
-from .fields import Count, FiniteFloat, NonNegFloat, PositiveFloat, _Section, bounded, default_of
+from .fields import (Count, FiniteFloat, NonNegFloat, PositiveFloat, _Section, bounded,
+                     default_of, size_bound)
 
 
 def _wing(name: str):
@@ -86,10 +87,4 @@ class MeshSection(_Section):
     elements: Count = Field(_wing("elements"), ge=1, le=MAX_ELEMENTS,
                             description="number of ANCF elements n_e (flexwing.limits)")
 
-    @field_validator("elements", mode="before")
-    @classmethod
-    def _at_most(cls, v):
-        why = elements_problem(v)
-        if why:
-            raise ValueError(why)
-        return v
+    _bound = size_bound("elements", elements_problem)
