@@ -42,6 +42,7 @@ from flexwing.sweep import open_sweep
 def measure(args, workers: int, root: Path) -> dict:
     """One ``flexwing sweep`` command in a fresh process (imports and numba cache load
     included, as a user sees it)."""
+    root.mkdir(parents=True, exist_ok=True)  # --out's folder must exist
     out = root / f"w{workers}.zarr"
     cmd = [sys.executable, "-c", "from flexwing.cli import main; main()", "sweep", args.model,
            "--vary", f"flapping.frequency_ratio={args.start}:{args.stop}:{args.points}",
