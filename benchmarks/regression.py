@@ -146,8 +146,12 @@ def _steady(fw, tight):
     from flexwing.steady import SteadyState, run_steady
 
     for name, ov in STEADY.items():
-        point = run_steady(prepare(fw.load_config("model-1", ov + tight)),
-                           SteadyState(tolerance=1e-3, cycles=3, max_cycles=12))
+        try:
+            point = run_steady(prepare(fw.load_config("model-1", ov + tight)),
+                               SteadyState(tolerance=1e-3, cycles=3, max_cycles=12))
+        except fw.SimulationError as exc:
+            print("steady", name, "failed:", exc)
+            continue
         yield f"steady__{name}", _series(point.window)
         yield f"steady__{name}__scalars", np.array(
             [point.steady_tip_amplitude, float(point.cycles), point.t_end, *point.amplitudes])

@@ -29,6 +29,10 @@ is allocated:
 
 from __future__ import annotations
 
+import math
+
+from .ancf.family import ANCF_CABLE_2D
+
 MAX_ELEMENTS = 200
 MAX_STRIPS = 1000
 MEMORY_BUDGET = 4 * 2**30
@@ -44,8 +48,9 @@ _WHY_STRIPS = ("each strip is evaluated at every force evaluation and stored at 
 
 
 def coordinates(elements: int) -> int:
-    """The nodal coordinates of ``elements`` 2D ANCF beam elements (4 per node)."""
-    return 4 * (int(elements) + 1)
+    """The nodal coordinates of a wing of ``elements`` elements of today's one element family
+    (:data:`flexwing.ancf.family.ANCF_CABLE_2D`)."""
+    return ANCF_CABLE_2D.node_size * (int(elements) + 1)
 
 
 def sample_bytes(elements: int, strips: int = 0) -> int:
@@ -76,28 +81,31 @@ def samples_problem(samples: float, elements: int, strips: int = 0) -> str | Non
 def points_problem(counts) -> str | None:
     """Why a sweep of ``counts`` values per varied key has too many points (None: it fits)."""
     counts = [int(c) for c in counts]
-    total = 1
-    for c in counts:
-        total *= int(c)
+    total = math.prod(counts)
     if total <= MAX_POINTS:
         return None
-    grid = " x ".join(str(int(c)) for c in counts)
+    grid = " x ".join(map(str, counts))
     return (f"--vary: {total:,} points ({grid}), more than the {MAX_POINTS:,} allowed (each is "
             "validated before the first runs, about 1 ms and 8 kB, and runs for 0.2 s to "
             "minutes); vary fewer values, or split the sweep")
 
 
-def elements_problem(elements) -> str | None:
-    if isinstance(elements, (int, float)) and not isinstance(elements, bool) and (
-            elements > MAX_ELEMENTS):
-        return f"must be an integer from 1 to {MAX_ELEMENTS} ({_WHY_ELEMENTS})"
+def _size_problem(value, least: int, most: int, why: str) -> str | None:
+    """Why a number ``value`` is above ``most`` (None: it is not, or is no number: the schema
+    says so)."""
+    if isinstance(value, (int, float)) and not isinstance(value, bool) and value > most:
+        return f"must be an integer from {least} to {most} ({why})"
     return None
+
+
+def elements_problem(elements) -> str | None:
+    """Why ``mesh.elements`` is too large (None: it is not)."""
+    return _size_problem(elements, 1, MAX_ELEMENTS, _WHY_ELEMENTS)
 
 
 def strips_problem(strips) -> str | None:
-    if isinstance(strips, (int, float)) and not isinstance(strips, bool) and strips > MAX_STRIPS:
-        return f"must be an integer from 2 to {MAX_STRIPS} ({_WHY_STRIPS})"
-    return None
+    """Why ``aero.strips`` is too large (None: it is not)."""
+    return _size_problem(strips, 2, MAX_STRIPS, _WHY_STRIPS)
 
 
 #: Where an allocation fails -> the size that most likely asked for it (innermost module first).

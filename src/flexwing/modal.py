@@ -76,17 +76,19 @@ def modal_analysis(wing: WingModel) -> Modes:
     full = np.zeros((wing.mesh.coordinates, phi.shape[1]))
     full[free] = phi
     mm = band_to_dense(wing.mass_band)
+    def energy(ph, names) -> float:
+        """The kinetic energy (times 2 / omega^2) of shape ``ph``'s components ``names``."""
+        part = np.zeros_like(ph)
+        for name in names:
+            fam.component(part, name)[:] = fam.component(ph, name)
+        return float(part @ mm @ part)
+
     kinds, slopes = [], []
     for j in range(phi.shape[1]):
         ph = full[:, j]
-        ty = np.zeros_like(ph)  # the transverse components: y and y'
-        for name in ("y", "y'"):
-            fam.component(ty, name)[:] = fam.component(ph, name)
         kinetic = ph @ mm @ ph
-        kinds.append("bending" if ty @ mm @ ty / kinetic > 0.5 else "axial")
-        sx = np.zeros_like(ph)  # the slopes' axial components x'
-        fam.component(sx, "x'")[:] = fam.component(ph, "x'")
-        slopes.append(float(sx @ mm @ sx / kinetic))
+        kinds.append("bending" if energy(ph, ("y", "y'")) / kinetic > 0.5 else "axial")
+        slopes.append(float(energy(ph, ("x'",)) / kinetic))  # the slopes' axial components
     return Modes(freqs, full, tuple(kinds), tuple(slopes))
 
 

@@ -37,7 +37,6 @@ since it was chosen for one frequency.
 
 from __future__ import annotations
 
-import difflib
 import hashlib
 import json
 import math
@@ -55,6 +54,7 @@ import numpy as np
 from .destinations import remove_stale_temporaries, temporary_name
 from .limits import points_problem
 from .config import Config, ConfigError, apply_overrides, load_config, parse_override, validate
+from .config.errors import closest_key
 from .sweep_extremes import point_label
 
 # The steady-state runner and the executors live in their own modules; their names are
@@ -256,8 +256,8 @@ def _config_field(key: str) -> None:
         raise ConfigError(f"--vary {key}: unknown section {section!r}; "
                           f"allowed: {', '.join(sections)}")
     if name not in model.model_fields:
-        close = difflib.get_close_matches(name, list(model.model_fields), n=1, cutoff=0.5)
-        hint = f"did you mean {section}.{close[0]}?" if close else \
+        close = closest_key(name, model.model_fields)
+        hint = f"did you mean {section}.{close}?" if close else \
             f"allowed: {', '.join(model.model_fields)}"
         raise ConfigError(f"--vary {key}: unknown key {name!r} in [{section}]; {hint}")
 

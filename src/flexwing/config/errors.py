@@ -44,6 +44,12 @@ def _section(annotation) -> type[BaseModel] | None:
     return None
 
 
+def closest_key(name: str, allowed) -> str | None:
+    """The key of ``allowed`` nearest to the unknown ``name`` (difflib), or None."""
+    close = difflib.get_close_matches(str(name), list(allowed), n=1, cutoff=0.5)
+    return close[0] if close else None
+
+
 def _unknown_key(parts, root: type[BaseModel] | None) -> str:
     """``unknown key 'aero.speed'; did you mean 'aero.forward_speed'?`` (difflib), or the
     allowed keys of that section where none is close."""
@@ -58,10 +64,10 @@ def _unknown_key(parts, root: type[BaseModel] | None) -> str:
     if model is None or isinstance(parts[-1], int):
         return f"unknown key {loc!r}"
     allowed = list(model.model_fields)
-    close = difflib.get_close_matches(str(parts[-1]), allowed, n=1, cutoff=0.5)
+    close = closest_key(parts[-1], allowed)
     prefix = loc[: len(loc) - len(str(parts[-1]))]
     if close:
-        return f"unknown key {loc!r}; did you mean {prefix + close[0]!r}?"
+        return f"unknown key {loc!r}; did you mean {prefix + close!r}?"
     return f"unknown key {loc!r}; allowed: {', '.join(prefix + k for k in allowed)}"
 
 
